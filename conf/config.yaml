@@ -1,0 +1,13 @@
+# Root Hydra config. `dvc exp run` composes this into params.yaml (DVC's Hydra
+# integration, see .dvc/config); `dvc repro` reads params.yaml. Edit here, then
+# run `spirob-olr compose-params` (or `dvc exp run`) to refresh params.yaml.
+defaults:
+  - robot: spirob46
+  - object: cylinder15
+  - sim: default
+  - _self_
+
+seed: 0
+horizon_s: 3.5
+parallel:
+  nthread: 2          # MuJoCo rollout threads per process

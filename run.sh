@@ -1,0 +1,30 @@
+#!/usr/bin/env bash
+# One entry point for a fresh machine: creates .venv, installs the pinned
+# environment (only when pyproject.toml or constraints.txt changed), then
+#   bash run.sh repro   -> runs the main job (dvc repro)
+#   bash run.sh test    -> runs the test suite (what CI runs)
+#   bash run.sh <cmd>   -> runs <cmd> inside the environment
+set -euo pipefail
+cd "$(dirname "$0")"
+VENV="${VENV:-.venv}"
+PY="${PYTHON:-python3.11}"
+command -v "$PY" >/dev/null 2>&1 || PY=python3
+if [ ! -x "$VENV/bin/python" ]; then
+  "$PY" -m venv "$VENV"
+fi
+stamp="$VENV/.installed-$(cat pyproject.toml constraints.txt | sha256sum | cut -c1-16)"
+if [ ! -f "$stamp" ]; then
+  "$VENV/bin/python" -m pip install -q --upgrade pip
+  "$VENV/bin/python" -m pip install -q -c constraints.txt -e ".[dev]"
+  rm -f "$VENV"/.installed-*
+  touch "$stamp"
+fi
+export PATH="$PWD/$VENV/bin:$PATH"
+export MLFLOW_DISABLE_TELEMETRY=true DO_NOT_TRACK=1
+cmd="${1:-test}"
+shift || true
+case "$cmd" in
+  test)  exec python -m pytest -q "$@" ;;
+  repro) exec dvc repro "$@" ;;
+  *)     exec "$cmd" "$@" ;;
+esac

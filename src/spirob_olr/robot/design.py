@@ -1,0 +1,235 @@
+"""Logarithmic-spiral geometry of a two-cable SpiRob.
+
+The backbone follows the SpiRobs design rule: the two outer edges of the robot
+are the log spiral ``rho(theta) = a exp(b theta)`` and its copy one turn
+further out, so the width at polar angle ``theta`` is
+
+    w(theta) = a exp(b theta) (exp(2 pi b) - 1)        [metres]
+
+and the centreline is ``rho_c(theta) = 0.5 a (exp(2 pi b) + 1) exp(b theta)``
+with arc length ``sqrt(1 + b^2) / b * (rho_c(theta_hi) - rho_c(theta_lo))``.
+The robot spans ``theta in [0, theta0]`` (tip at 0, base at ``theta0``).
+
+Inverse design: given total length, base width and tip width, the spiral
+growth rate ``b`` is the root of a monotone function, found by bisection.
+The body is cut every ``delta_theta`` into rigid units; consecutive units
+shrink by the constant ratio ``gamma = exp(b delta_theta)``. The unit count is
+``round(theta0 / delta_theta)`` and the cut angle is then adjusted to
+``theta0 / n`` so that base width, tip width and length are met exactly.
+"""
+
+from __future__ import annotations
+
+import math
+from dataclasses import dataclass
+
+import numpy as np
+
+__all__ = ["SpiralDesign", "UnitGeometry", "DesignError", "solve_growth_rate"]
+
+
+class DesignError(ValueError):
+    """A spiral design parameter is invalid; the message names it."""
+
+
+@dataclass(frozen=True)
+class SpiralDesign:
+    """Design parameters of a planar two-cable SpiRob (SI units throughout).
+
+    Geometry
+        length_m: centreline length from base to tip.
+        base_width_m, tip_width_m: body width at the base and the tip.
+        delta_theta_deg: nominal spiral angle spanned by one rigid unit.
+        thickness_m: extrusion depth normal to the task plane (table normal).
+        density_kg_m3: effective material density of the printed units.
+    Cables
+        hole_fraction_base, hole_fraction_tip: lateral cable-hole position as
+            a fraction of the local half-width, interpolated along the body.
+        stroke_mm: tendon pull-in at command u = 1.
+        tendon_kp_n_per_m, tendon_kv_ns_per_m: displacement-servo gains of
+            the tendon drive (force = kp * length error + kv * rate).
+        tendon_max_force_n: largest cable tension the drive can apply.
+    Joints (one hinge between consecutive units, axis normal to the plane)
+        stiffness_base_nm_per_rad: rotational stiffness of the base joint;
+            joint ``i`` gets ``k_base * (w_i / w_base) ** stiffness_exponent``.
+        damping_time_s: damping ``c_i = damping_time_s * k_i`` (N m s/rad).
+        armature_tip_kgm2: rotor-like armature of the tip joint; joint ``i``
+            gets ``armature_tip * (w_i / w_tip) ** armature_exponent``. It
+            keeps the light distal joints inside their limits under tension.
+        joint_limit_fraction: joint range is +-fraction * delta_theta.
+    Sensing
+        n_body_samples: evenly spaced centreline samples used by A_gap.
+    """
+
+    length_m: float = 0.46
+    base_width_m: float = 0.084
+    tip_width_m: float = 0.010
+    delta_theta_deg: float = 30.0
+    thickness_m: float = 0.015
+    density_kg_m3: float = 1200.0
+    hole_fraction_base: float = 0.9
+    hole_fraction_tip: float = 0.5
+    stroke_mm: float = 320.0
+    tendon_kp_n_per_m: float = 2500.0
+    tendon_kv_ns_per_m: float = 20.0
+    tendon_max_force_n: float = 60.0
+    stiffness_base_nm_per_rad: float = 0.5
+    stiffness_exponent: float = 3.0
+    damping_time_s: float = 0.5
+    armature_tip_kgm2: float = 3.0e-5
+    armature_exponent: float = 1.0
+    joint_limit_fraction: float = 1.0
+    n_body_samples: int = 20
+
+    def __post_init__(self) -> None:
+        positive = [
+            "length_m", "base_width_m", "tip_width_m", "thickness_m",
+            "density_kg_m3", "stroke_mm", "tendon_kp_n_per_m",
+            "tendon_max_force_n", "stiffness_base_nm_per_rad", "damping_time_s",
+            "joint_limit_fraction",
+        ]
+        for name in positive:
+            value = getattr(self, name)
+            if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
+                raise DesignError(f"{name} must be a positive finite number, got {value!r}")
+        for name in ["tendon_kv_ns_per_m", "armature_tip_kgm2", "stiffness_exponent",
+                     "armature_exponent"]:
+            value = getattr(self, name)
+            if not (math.isfinite(value) and value >= 0):
+                raise DesignError(f"{name} must be a non-negative finite number, got {value!r}")
+        if self.tip_width_m >= self.base_width_m:
+            raise DesignError(
+                f"tip_width_m ({self.tip_width_m}) must be smaller than "
+                f"base_width_m ({self.base_width_m}): a SpiRob tapers toward the tip"
+            )
+        if not 1.0 <= self.delta_theta_deg <= 90.0:
+            raise DesignError(f"delta_theta_deg must lie in [1, 90] degrees, got {self.delta_theta_deg}")
+        if self.length_m <= 0.5 * (self.base_width_m - self.tip_width_m):
+            raise DesignError(
+                f"length_m ({self.length_m}) is too short for the widths: a log spiral "
+                f"needs length > (base_width_m - tip_width_m) / 2 = "
+                f"{0.5 * (self.base_width_m - self.tip_width_m):.4f}"
+            )
+        for name in ["hole_fraction_base", "hole_fraction_tip"]:
+            value = getattr(self, name)
+            if not 0.0 < value < 1.0:
+                raise DesignError(f"{name} must lie in (0, 1), got {value}")
+        if self.joint_limit_fraction > 2.0:
+            raise DesignError(f"joint_limit_fraction must be <= 2, got {self.joint_limit_fraction}")
+        if int(self.n_body_samples) != self.n_body_samples or self.n_body_samples < 2:
+            raise DesignError(f"n_body_samples must be an integer >= 2, got {self.n_body_samples}")
+
+    def units(self) -> "UnitGeometry":
+        """Discretize the spiral into rigid units (see module docstring)."""
+        return UnitGeometry.from_design(self)
+
+
+def _length_for_growth_rate(b: float, base: float, tip: float) -> float:
+    """Centreline length (m) of the spiral with growth rate ``b`` and the given widths."""
+    e = math.exp(2.0 * math.pi * b)
+    return math.sqrt(1.0 + b * b) / b * 0.5 * (e + 1.0) / (e - 1.0) * (base - tip)
+
+
+def solve_growth_rate(length_m: float, base_width_m: float, tip_width_m: float) -> float:
+    """Spiral growth rate b (1/rad) that gives the requested length and widths.
+
+    The length decreases monotonically in b, from infinity (b -> 0) to
+    (base - tip) / 2 (b -> infinity), so bisection on a bracket is exact.
+    """
+    lo, hi = 1e-4, 50.0
+    if not _length_for_growth_rate(hi, base_width_m, tip_width_m) < length_m < _length_for_growth_rate(
+        lo, base_width_m, tip_width_m
+    ):
+        raise DesignError(f"no spiral growth rate gives length_m={length_m} for these widths")
+    for _ in range(200):
+        mid = 0.5 * (lo + hi)
+        if _length_for_growth_rate(mid, base_width_m, tip_width_m) > length_m:
+            lo = mid
+        else:
+            hi = mid
+    return 0.5 * (lo + hi)
+
+
+@dataclass(frozen=True)
+class UnitGeometry:
+    """Per-unit geometry, base (index 0) to tip (index n-1). Arrays have shape (n,).
+
+    b: spiral growth rate (1/rad); a: spiral scale (m); theta0: base angle (rad);
+    delta_theta: effective cut angle (rad); gamma = exp(b delta_theta).
+    length: unit length along the centreline (m).
+    width_proximal, width_distal: widths at the unit's two cut lines (m).
+    hole_offset: lateral cable-hole offset from the centreline (m).
+    mass: unit mass (kg); stiffness (N m/rad), damping (N m s/rad) and
+    armature (kg m^2) of the hinge at the unit's proximal end.
+    joint_limit: joint range half-width (rad).
+    """
+
+    b: float
+    a: float
+    theta0: float
+    delta_theta: float
+    gamma: float
+    length: np.ndarray
+    width_proximal: np.ndarray
+    width_distal: np.ndarray
+    hole_offset: np.ndarray
+    mass: np.ndarray
+    stiffness: np.ndarray
+    damping: np.ndarray
+    armature: np.ndarray
+    joint_limit: float
+
+    @property
+    def n(self) -> int:
+        return int(self.length.shape[0])
+
+    @property
+    def total_length(self) -> float:
+        return float(self.length.sum())
+
+    @property
+    def joint_z(self) -> np.ndarray:
+        """Position of each unit's proximal hinge along the straight body (m), shape (n,)."""
+        return np.concatenate([[0.0], np.cumsum(self.length)[:-1]])
+
+    def full_curl_tendon_travel(self) -> float:
+        """Tendon pull-in (m) that brings every joint to its limit on one side.
+
+        Small-angle estimate: sum of hole offset times joint limit. Useful to
+        size ``stroke_mm`` so that u = 1 reaches a full spiral.
+        """
+        return float(np.sum(self.hole_offset * self.joint_limit))
+
+    @classmethod
+    def from_design(cls, d: SpiralDesign) -> "UnitGeometry":
+        b = solve_growth_rate(d.length_m, d.base_width_m, d.tip_width_m)
+        e = math.exp(2.0 * math.pi * b)
+        a = d.tip_width_m / (e - 1.0)
+        theta0 = math.log(d.base_width_m / d.tip_width_m) / b
+        n = max(1, round(theta0 / math.radians(d.delta_theta_deg)))
+        delta = theta0 / n
+        theta_hi = theta0 - delta * np.arange(n)
+        theta_lo = theta_hi - delta
+
+        def width(theta: np.ndarray) -> np.ndarray:
+            return a * np.exp(b * theta) * (e - 1.0)
+
+        def rho_c(theta: np.ndarray) -> np.ndarray:
+            return 0.5 * a * (e + 1.0) * np.exp(b * theta)
+
+        length = math.sqrt(1.0 + b * b) / b * (rho_c(theta_hi) - rho_c(theta_lo))
+        w_prox, w_dist = width(theta_hi), width(theta_lo)
+        # cable hole fraction interpolated along the body by normalized arc length
+        s_mid = (np.cumsum(length) - 0.5 * length) / length.sum()
+        frac = d.hole_fraction_base + (d.hole_fraction_tip - d.hole_fraction_base) * s_mid
+        w_mid = 0.5 * (w_prox + w_dist)
+        mass = d.density_kg_m3 * d.thickness_m * length * w_mid  # trapezoid prism
+        stiffness = d.stiffness_base_nm_per_rad * (w_prox / d.base_width_m) ** d.stiffness_exponent
+        armature = d.armature_tip_kgm2 * (w_prox / d.tip_width_m) ** d.armature_exponent
+        return cls(
+            b=b, a=a, theta0=theta0, delta_theta=delta, gamma=math.exp(b * delta),
+            length=length, width_proximal=w_prox, width_distal=w_dist,
+            hole_offset=frac * 0.5 * w_mid, mass=mass, stiffness=stiffness,
+            damping=d.damping_time_s * stiffness, armature=armature,
+            joint_limit=d.joint_limit_fraction * delta,
+        )

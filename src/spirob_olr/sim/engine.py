@@ -1,0 +1,199 @@
+"""Batched open-loop rollouts with ``mujoco.rollout``.
+
+The engine is the only place that touches MuJoCo state. It takes a batch of
+tendon command arrays and one task scene (object start, optional obstacle)
+and returns a :class:`Trajectory` of numpy arrays in the x-z task plane.
+"""
+
+from __future__ import annotations
+
+import copy
+from dataclasses import dataclass
+from typing import Optional
+
+import mujoco
+import numpy as np
+from mujoco import rollout as mj_rollout
+
+from ..robot.mjcf import ObstacleSpec, SceneSpec, build_scene
+
+__all__ = ["RolloutEngine", "Trajectory", "DIVERGENCE_SPEED_MPS", "DIVERGENCE_EXTENT_M"]
+
+# A state outside these bounds is unphysical for a 0.46 m robot driven by a
+# 60 N cable: such a rollout is flagged as diverged.
+DIVERGENCE_SPEED_MPS = 50.0
+DIVERGENCE_EXTENT_M = 5.0
+
+
+@dataclass(frozen=True)
+class Trajectory:
+    """Batched rollout record, sampled at every physics step.
+
+    Index k of every time axis is the state at ``times[k] = k * dt`` (k = 0
+    is the initial state). Positions are (x, z) in metres in the task plane,
+    robot base at the origin; velocities in m/s.
+
+    times: (nstep,) s
+    commands: (nbatch, nstep, 2) normalized tendon commands (u_L, u_R) in [0, 1]
+    tip: (nbatch, nstep, 2) tip position
+    body: (nbatch, nstep, N, 2) evenly spaced centreline samples, base to tip
+    object_pos: (nbatch, nstep, 2) object centre
+    object_vel: (nbatch, nstep, 2) object centre velocity
+    unit_contact: (nbatch, nstep, n_units) bool, unit i touches the object
+    joint_angle: (nbatch, nstep, n_units) rad, positive bends toward the left
+    tendon_force: (nbatch, nstep, 2) N, cable tension (left, right), >= 0
+    diverged: (nbatch,) bool; True when the rollout produced NaN, an
+        unphysical state, or MuJoCo reset it (time stopped advancing). The
+        arrays of a diverged rollout are not meaningful and must be scored
+        as failures.
+    """
+
+    times: np.ndarray
+    commands: np.ndarray
+    tip: np.ndarray
+    body: np.ndarray
+    object_pos: np.ndarray
+    object_vel: np.ndarray
+    unit_contact: np.ndarray
+    joint_angle: np.ndarray
+    tendon_force: np.ndarray
+    diverged: np.ndarray
+
+    @property
+    def contact(self) -> np.ndarray:
+        """(nbatch, nstep) bool: any robot unit touches the object."""
+        return self.unit_contact.any(axis=-1)
+
+    @property
+    def nbatch(self) -> int:
+        return int(self.tip.shape[0])
+
+    def select(self, index) -> "Trajectory":
+        """The sub-batch ``index`` (an int keeps a batch axis of 1)."""
+        idx = [index] if isinstance(index, (int, np.integer)) else index
+        fields = {k: v if k == "times" else v[idx] for k, v in self.__dict__.items()}
+        return Trajectory(**fields)
+
+
+class RolloutEngine:
+    """Runs batches of open-loop tendon commands on one scene.
+
+    Args:
+        scene: robot design, object, physics options and default obstacle.
+        nthread: worker threads for ``mujoco.rollout`` (1 = serial).
+
+    The per-thread MjData are created once and reused; every rollout starts
+    from an explicit initial state and a zero solver warm start, so results
+    do not depend on which thread ran which rollout.
+    """
+
+    def __init__(self, scene: SceneSpec, nthread: int = 1):
+        if int(nthread) != nthread or nthread < 1:
+            raise ValueError(f"nthread must be a positive integer, got {nthread!r}")
+        self.scene = scene
+        self.nthread = int(nthread)
+        self.xml = build_scene(scene)
+        self.model = mujoco.MjModel.from_xml_string(self.xml)
+        self._datas = [mujoco.MjData(self.model) for _ in range(self.nthread)]
+        self._pool = mj_rollout.Rollout(nthread=self.nthread) if self.nthread > 1 else None
+        self._spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+        self.nstate = mujoco.mj_stateSize(self.model, self._spec)
+        m = self.model
+        self.n_units = sum(1 for i in range(m.nbody) if m.body(i).name.startswith("unit"))
+        self.n_samples = scene.design.n_body_samples
+        self._sensor = {m.sensor(i).name: slice(m.sensor_adr[i], m.sensor_adr[i] + m.sensor_dim[i])
+                        for i in range(m.nsensor)}
+        self._touch = np.array([m.sensor_adr[m.sensor(f"touch{i}").id] for i in range(self.n_units)])
+        self._samples = np.array([m.sensor_adr[m.sensor(f"sample{j}").id] for j in range(self.n_samples)])
+        self._object_qpos = m.jnt_qposadr[m.joint("object_x").id]
+        self._obstacle_body = m.body("obstacle").id
+        self._obstacle_geom = m.geom("obstacle").id
+        self._qpos_units = slice(0, self.n_units)
+        self._qpos_adr_state = 1  # FULLPHYSICS state = [time, qpos, qvel, act, ...]
+
+    @property
+    def timestep(self) -> float:
+        return float(self.model.opt.timestep)
+
+    def nstep_for(self, horizon_s: float) -> int:
+        """Number of physics steps covering ``horizon_s`` seconds."""
+        return int(round(horizon_s / self.timestep))
+
+    def initial_state(self, object_xz) -> np.ndarray:
+        """Full physics state (nstate,) with the robot straight at rest and the object at ``object_xz`` (m)."""
+        data = mujoco.MjData(self.model)
+        data.qpos[self._object_qpos] = object_xz[0]
+        data.qpos[self._object_qpos + 1] = object_xz[1]
+        state = np.empty(self.nstate)
+        mujoco.mj_getState(self.model, data, state, self._spec)
+        return state
+
+    def model_for(self, obstacle: Optional[ObstacleSpec]) -> mujoco.MjModel:
+        """The engine's model, or a copy with the obstacle moved into place."""
+        if obstacle is None:
+            return self.model
+        m = copy.copy(self.model)
+        m.body_pos[self._obstacle_body] = [obstacle.x_m, 0.0, obstacle.z_m]
+        m.geom_size[self._obstacle_geom, 0] = obstacle.radius_m
+        return m
+
+    def run(self, commands: np.ndarray, object_xz, obstacle: Optional[ObstacleSpec] = None) -> Trajectory:
+        """Roll out every command sequence from the same initial scene.
+
+        Args:
+            commands: (nbatch, nstep, 2) tendon commands (u_L, u_R); values are
+                clipped to [0, 1] by the actuators' control range.
+            object_xz: object start (x, z) in metres.
+            obstacle: optional stationary cylinder for this scene.
+        """
+        commands = np.ascontiguousarray(commands, dtype=np.float64)
+        if commands.ndim != 3 or commands.shape[2] != 2:
+            raise ValueError(f"commands must have shape (nbatch, nstep, 2), got {commands.shape}")
+        if not np.all(np.isfinite(commands)):
+            raise ValueError("commands contain NaN or infinite values")
+        nbatch, nstep, _ = commands.shape
+        model = self.model_for(obstacle)
+        init = np.tile(self.initial_state(object_xz), (nbatch, 1))
+        warm = np.zeros((nbatch, self.model.nv))
+        if self._pool is None:
+            state, sensor = mj_rollout.rollout(model, self._datas[0], init, commands, initial_warmstart=warm)
+        else:
+            state, sensor = self._pool.rollout(model, self._datas, init, commands, initial_warmstart=warm)
+        return self._trajectory(commands, state, sensor)
+
+    def _trajectory(self, commands: np.ndarray, state: np.ndarray, sensor: np.ndarray) -> Trajectory:
+        nbatch, nstep, _ = commands.shape
+        dt = self.timestep
+        xz = [0, 2]
+
+        def frame(name):
+            return sensor[:, :, self._sensor[name]][..., xz]
+
+        body_idx = self._samples[:, None] + np.array(xz)[None, :]
+        body = sensor[:, :, body_idx]  # (nbatch, nstep, N, 2)
+        tip, obj_pos, obj_vel = frame("tip"), frame("object_pos"), frame("object_vel")
+        # state[k] is after step k+1; the joint angle at time k*dt is state[k-1] (initial qpos is zero)
+        q = state[:, :, self._qpos_adr_state + np.arange(self.n_units)]
+        joint_angle = np.concatenate([np.zeros((nbatch, 1, self.n_units)), q[:, :-1]], axis=1)
+        tension = -sensor[:, :, np.r_[self._sensor["force_left"], self._sensor["force_right"]]]
+
+        expected_time = dt * np.arange(1, nstep + 1)
+        finite = np.isfinite(state).all(axis=(1, 2)) & np.isfinite(sensor).all(axis=(1, 2))
+        time_ok = np.abs(state[:, :, 0] - expected_time).max(axis=1) < 0.5 * dt
+        with np.errstate(invalid="ignore"):
+            bounded = (np.abs(np.nan_to_num(body, nan=np.inf)).max(axis=(1, 2, 3)) < DIVERGENCE_EXTENT_M) & (
+                np.abs(np.nan_to_num(obj_pos, nan=np.inf)).max(axis=(1, 2)) < DIVERGENCE_EXTENT_M
+            ) & (np.abs(np.nan_to_num(obj_vel, nan=np.inf)).max(axis=(1, 2)) < DIVERGENCE_SPEED_MPS)
+        diverged = ~(finite & time_ok & bounded)
+        return Trajectory(
+            times=dt * np.arange(nstep),
+            commands=commands,
+            tip=tip,
+            body=body,
+            object_pos=obj_pos,
+            object_vel=obj_vel,
+            unit_contact=sensor[:, :, self._touch] > 0,
+            joint_angle=joint_angle,
+            tendon_force=tension,
+            diverged=diverged,
+        )

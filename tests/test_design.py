@@ -1,0 +1,111 @@
+"""Spiral geometry and MJCF generation."""
+
+import math
+
+import mujoco
+import numpy as np
+import pytest
+
+from spirob_olr.config import from_mapping, scene_from_cfg
+from spirob_olr.robot import DesignError, SceneSpec, SpiralDesign, build_scene, solve_growth_rate
+from spirob_olr.robot.mjcf import tendon_rest_lengths
+
+DESIGNS = [
+    SpiralDesign(),
+    SpiralDesign(length_m=0.23, base_width_m=0.030, tip_width_m=0.007),
+    SpiralDesign(length_m=0.30, base_width_m=0.050, tip_width_m=0.008, delta_theta_deg=20.0),
+    SpiralDesign(length_m=0.60, base_width_m=0.100, tip_width_m=0.012, delta_theta_deg=45.0),
+]
+
+
+def test_default_design_matches_the_public_design_tool():
+    """The design tool's defaults (b ~ 0.17, 30 deg) give about 24 units and gamma ~ 1.09."""
+    units = SpiralDesign().units()
+    assert units.n == 24
+    assert 1.08 < units.gamma < 1.11
+    assert 0.15 < units.b < 0.19
+    # the spiral edge relations of the design rule
+    e = math.exp(2 * math.pi * units.b)
+    assert units.a * (e - 1) == pytest.approx(0.010, rel=1e-9)
+    assert units.a * math.exp(units.b * units.theta0) * (e - 1) == pytest.approx(0.084, rel=1e-9)
+
+
+@pytest.mark.parametrize("design", DESIGNS, ids=lambda d: f"L{d.length_m}-dt{d.delta_theta_deg}")
+def test_units_follow_gamma_and_meet_the_design(design):
+    units = design.units()
+    ratio_len = units.length[:-1] / units.length[1:]
+    ratio_w = units.width_proximal[:-1] / units.width_proximal[1:]
+    np.testing.assert_allclose(ratio_len, units.gamma, rtol=1e-9)
+    np.testing.assert_allclose(ratio_w, units.gamma, rtol=1e-9)
+    np.testing.assert_allclose(units.width_distal, units.width_proximal / units.gamma, rtol=1e-9)
+    assert units.total_length == pytest.approx(design.length_m, rel=1e-6)
+    assert units.width_proximal[0] == pytest.approx(design.base_width_m, rel=1e-9)
+    assert units.width_distal[-1] == pytest.approx(design.tip_width_m, rel=1e-9)
+    # the effective cut angle stays within half a unit of the nominal one
+    nominal = math.radians(design.delta_theta_deg)
+    assert abs(units.delta_theta - nominal) <= nominal / (2 * units.n) + 1e-12 or units.n == 1
+    # stiffness and mass decrease toward the tip, cable holes stay inside the body
+    assert np.all(np.diff(units.stiffness) < 0) and np.all(np.diff(units.mass) < 0)
+    assert np.all(units.hole_offset < 0.5 * units.width_distal)
+
+
+@pytest.mark.parametrize("design", DESIGNS, ids=lambda d: f"L{d.length_m}-dt{d.delta_theta_deg}")
+def test_mjcf_compiles_with_the_designed_chain(design):
+    model = mujoco.MjModel.from_xml_string(build_scene(SceneSpec(design=design)))
+    units = design.units()
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    n_hinges = sum(1 for j in range(model.njnt) if model.joint(j).name.startswith("joint"))
+    assert n_hinges == units.n
+    # straight rest pose: the tip sits at (0, L) and the hinge axes are normal to the plane
+    np.testing.assert_allclose(data.site("tip").xpos, [0, 0, design.length_m], atol=1e-9)
+    np.testing.assert_allclose(model.jnt_axis[:units.n], np.tile([0, -1, 0], (units.n, 1)))
+    np.testing.assert_allclose(model.jnt_range[:units.n, 1], units.joint_limit)
+    # unit masses as designed; the cable model's rest length equals MuJoCo's
+    np.testing.assert_allclose(model.body_mass[[model.body(f"unit{i}").id for i in range(units.n)]],
+                               units.mass, rtol=1e-6)
+    np.testing.assert_allclose(data.ten_length, tendon_rest_lengths(units), rtol=1e-9)
+    # the cables are slack at u = 0: no tension in the rest pose
+    assert np.all(data.actuator_force == 0)
+
+
+def test_body_samples_are_evenly_spaced_and_end_at_the_tip():
+    design = SpiralDesign(n_body_samples=10)
+    model = mujoco.MjModel.from_xml_string(build_scene(SceneSpec(design=design)))
+    data = mujoco.MjData(model)
+    mujoco.mj_forward(model, data)
+    z = np.array([data.site(f"sample{j}").xpos[2] for j in range(10)])
+    np.testing.assert_allclose(z, design.length_m * np.arange(1, 11) / 10, atol=1e-9)
+
+
+def test_growth_rate_bisection_inverts_the_length_formula():
+    b = solve_growth_rate(0.46, 0.084, 0.010)
+    e = math.exp(2 * math.pi * b)
+    length = math.sqrt(1 + b * b) / b * 0.5 * (e + 1) / (e - 1) * (0.084 - 0.010)
+    assert length == pytest.approx(0.46, rel=1e-9)
+
+
+@pytest.mark.parametrize(
+    "changes, fragment",
+    [
+        ({"tip_width_m": 0.09}, "tip_width_m (0.09)"),
+        ({"length_m": 0.0}, "length_m must be a positive"),
+        ({"length_m": -0.2}, "-0.2"),
+        ({"delta_theta_deg": 120.0}, "delta_theta_deg must lie in [1, 90] degrees, got 120.0"),
+        ({"delta_theta_deg": 0.0}, "got 0.0"),
+        ({"length_m": 0.03}, "length_m (0.03) is too short"),
+        ({"hole_fraction_tip": 1.2}, "hole_fraction_tip must lie in (0, 1), got 1.2"),
+        ({"n_body_samples": 1}, "n_body_samples must be an integer >= 2, got 1"),
+    ],
+)
+def test_bad_design_values_raise_a_clear_error(changes, fragment):
+    with pytest.raises(DesignError) as err:
+        SpiralDesign(**changes)
+    assert fragment in str(err.value)
+
+
+def test_unknown_config_keys_are_rejected_with_their_name():
+    with pytest.raises(DesignError, match=r"robot\.lenght_m"):
+        from_mapping(SpiralDesign, {"lenght_m": 0.4}, "robot")
+    with pytest.raises(DesignError, match=r"object\.colour"):
+        scene_from_cfg({"object": {"colour": "red"}})

@@ -1,0 +1,200 @@
+"""Physical behaviour of the simulated SpiRob: it curls, wraps, holds limits, converges."""
+
+import dataclasses
+
+import mujoco
+import numpy as np
+import pytest
+from hypothesis import HealthCheck, given, settings
+from hypothesis import strategies as st
+
+from spirob_olr.robot import ObstacleSpec, SceneSpec, SimOptions, SpiralDesign
+from spirob_olr.sim import RolloutEngine
+
+HORIZON_S = 3.5
+FAR_AWAY = (0.35, 0.45)  # object parked outside the robot's sweep
+GRASP_OBJECT = (-0.04, 0.40)  # in reach on the left, beside the distal third of the body
+
+
+@pytest.fixture(scope="module")
+def engine():
+    return RolloutEngine(SceneSpec(), nthread=2)
+
+
+def ramp(engine, duration_s, left=1.0, right=0.0, horizon_s=HORIZON_S):
+    """(nstep, 2) commands ramping linearly from 0 to (left, right) over duration_s."""
+    t = np.arange(engine.nstep_for(horizon_s)) * engine.timestep
+    frac = np.clip(t / duration_s, 0.0, 1.0)[:, None]
+    return frac * np.array([left, right])
+
+
+def constant(engine, left, right, horizon_s=HORIZON_S):
+    return np.tile([left, right], (engine.nstep_for(horizon_s), 1)).astype(float)
+
+
+def tip_sweep(traj, b=0):
+    rel = traj.tip[b] - traj.object_pos[b]
+    angle = np.unwrap(np.arctan2(rel[:, 1], rel[:, 0]))
+    return angle[-1] - angle[0]
+
+
+def test_left_pull_curls_left_right_pull_curls_right(engine):
+    traj = engine.run(np.stack([ramp(engine, 1.5, 1, 0), ramp(engine, 1.5, 0, 1)]), FAR_AWAY)
+    assert not traj.diverged.any()
+    q_left, q_right = traj.joint_angle[0, -1], traj.joint_angle[1, -1]
+    # every joint bends toward the pulled side (positive = left)
+    assert np.all(q_left > 0) and np.all(q_right < 0)
+    # a spiral: the total curl exceeds one and a half turns, tighter toward the tip
+    assert q_left.sum() > 3 * np.pi
+    assert q_left[-6:].mean() > q_left[:6].mean()
+    tip_l, tip_r = traj.tip[0, -1], traj.tip[1, -1]
+    assert tip_l[0] < -0.05 and tip_r[0] > 0.05
+    assert tip_l[1] < 0.15  # the tip has curled back toward the base
+    # mirror symmetry between the two sides
+    np.testing.assert_allclose(tip_l, tip_r * [-1, 1], atol=1e-6)
+    np.testing.assert_allclose(traj.body[0], traj.body[1] * [-1, 1], atol=1e-6)
+
+
+@pytest.mark.parametrize("level", [0.3, 0.7, 1.0])
+def test_equal_pulls_keep_the_body_straight(engine, level):
+    traj = engine.run(constant(engine, level, level)[None], FAR_AWAY)
+    assert np.abs(traj.joint_angle).max() < 1e-9
+    np.testing.assert_allclose(traj.tip[0, -1], [0.0, 0.46], atol=1e-6)
+    if level > 0.5:  # above the slack point both cables are taut and co-contract
+        assert np.all(traj.tendon_force[0, -1] > 1.0)
+    else:
+        assert np.all(traj.tendon_force[0, -1] == 0.0)
+
+
+def test_zero_command_returns_to_the_rest_pose(engine):
+    """Curl fully, release at 1.5 s; 4.5 s later the elastic body is back at rest."""
+    cmd = ramp(engine, 1.0, 1.0, 0.0, horizon_s=6.0)
+    cmd[engine.nstep_for(1.5):] = 0.0
+    traj = engine.run(cmd[None], FAR_AWAY)
+    assert traj.joint_angle[0, engine.nstep_for(1.4)].sum() > np.pi  # it was curled
+    assert np.degrees(np.abs(traj.joint_angle[0, -1])).max() < 1.0
+    assert np.linalg.norm(traj.tip[0, -1] - [0.0, 0.46]) < 0.005
+
+
+def test_joint_limits_hold_under_maximal_command(engine):
+    # full pull on one cable, and full pull against a partly taut antagonist (60 N on both)
+    cmds = np.stack([constant(engine, 1, 0), constant(engine, 1, 0.3), ramp(engine, 0.5, 1, 0)])
+    traj = engine.run(cmds, FAR_AWAY)
+    limit = engine.model.jnt_range[: engine.n_units, 1]
+    excess_deg = np.degrees(np.abs(traj.joint_angle) - limit)
+    assert traj.tendon_force[1, -1].min() == pytest.approx(60.0)
+    # steady state: within 0.5 deg of the limit even at the drive's full force
+    assert excess_deg[:, -engine.nstep_for(0.5):].max() < 0.5
+    # a fast (0.5 s) ramp to full pull overshoots the soft limit by at most 3 deg
+    assert excess_deg[2].max() < 3.0
+
+
+def test_ramp_command_wraps_the_tip_around_an_object(engine):
+    traj = engine.run(ramp(engine, 2.0, 1.0, 0.0)[None], GRASP_OBJECT)
+    assert not traj.diverged[0]
+    assert tip_sweep(traj) > 2 * np.pi
+    # the object ends enclosed, touching several units at once
+    assert traj.unit_contact[0, -1].sum() >= 3
+
+
+def test_obstacle_blocks_the_body(engine):
+    obstacle = ObstacleSpec(x_m=-0.10, z_m=0.25, radius_m=0.015)
+    cmd = ramp(engine, 2.0, 1.0, 0.0)[None]
+    free = engine.run(cmd, FAR_AWAY)
+    blocked = engine.run(cmd, FAR_AWAY, obstacle=obstacle)
+    assert np.abs(free.tip - blocked.tip).max() > 0.02
+    # no body sample passes through the obstacle (samples lie on the centreline,
+    # so they stay at least the obstacle radius away, minus contact softness)
+    dist = np.linalg.norm(blocked.body[0] - [obstacle.x_m, obstacle.z_m], axis=-1)
+    assert dist.min() > obstacle.radius_m - 0.003
+    # the default model is untouched by the per-call obstacle
+    assert engine.model.body("obstacle").pos[0] > 1.0
+
+
+def test_object_slides_with_table_friction():
+    """A pushed object stops after v^2 / (2 mu g), like a puck on a table."""
+    scene = SceneSpec()
+    engine = RolloutEngine(scene)
+    model, data = engine.model, mujoco.MjData(engine.model)
+    adr = model.jnt_dofadr[model.joint("object_x").id]
+    data.qpos[model.jnt_qposadr[model.joint("object_z").id]] = 0.3
+    data.qpos[model.jnt_qposadr[model.joint("object_x").id]] = 0.3
+    v0 = 0.3
+    data.qvel[adr] = v0
+    for _ in range(int(1.0 / model.opt.timestep)):
+        mujoco.mj_step(model, data)
+    expected = v0**2 / (2 * scene.object.table_friction * 9.81)
+    assert data.qpos[model.jnt_qposadr[model.joint("object_x").id]] - 0.3 == pytest.approx(expected, rel=0.1)
+    assert abs(data.qvel[adr]) < 1e-3
+
+
+@pytest.mark.slow
+def test_default_timestep_converges():
+    """Default 2 ms vs 0.5 ms: tip and object agree within 3 mm for a grasp ramp and a smooth free motion."""
+    fine_dt = SimOptions().timestep_s / 4
+    coarse = RolloutEngine(SceneSpec(), nthread=2)
+    fine = RolloutEngine(SceneSpec(sim=dataclasses.replace(SimOptions(), timestep_s=fine_dt)), nthread=2)
+
+    def commands(eng):
+        t = np.arange(eng.nstep_for(HORIZON_S)) * eng.timestep
+        grasp = np.column_stack([np.clip(t / 2.0, 0, 1), np.zeros_like(t)])
+        wave = 0.5 + 0.5 * np.sin(2 * np.pi * 0.3 * t) ** 2
+        free = np.column_stack([wave, np.full_like(t, 0.3)])
+        return grasp, free
+
+    for k, obj in enumerate([GRASP_OBJECT, FAR_AWAY]):
+        a = coarse.run(commands(coarse)[k][None], obj)
+        b = fine.run(commands(fine)[k][None], obj)
+        for name in ["tip", "object_pos"]:
+            err = np.linalg.norm(getattr(a, name)[0] - getattr(b, name)[0, ::4], axis=-1)
+            assert err.max() < 0.003, (k, name, err.max())
+
+
+def test_threaded_and_serial_rollouts_are_identical():
+    rng = np.random.default_rng(3)
+    serial, threaded = RolloutEngine(SceneSpec(), nthread=1), RolloutEngine(SceneSpec(), nthread=2)
+    knots = rng.uniform(0, 1, size=(6, 8, 2))
+    t = np.linspace(0, 1, serial.nstep_for(HORIZON_S))
+    cmds = np.stack([np.column_stack([np.interp(t, np.linspace(0, 1, 8), k[:, i]) for i in range(2)])
+                     for k in knots])
+    a, b = serial.run(cmds, (-0.05, 0.35)), threaded.run(cmds, (-0.05, 0.35))
+    for field in dataclasses.fields(a):
+        np.testing.assert_array_equal(getattr(a, field.name), getattr(b, field.name), err_msg=field.name)
+    # and a rollout's result does not depend on its batch neighbours
+    single = threaded.run(cmds[3:4], (-0.05, 0.35))
+    np.testing.assert_array_equal(single.tip[0], b.tip[3])
+
+
+@settings(max_examples=12, deadline=None, suppress_health_check=[HealthCheck.function_scoped_fixture])
+@given(
+    knots=st.lists(st.tuples(st.floats(0, 1), st.floats(0, 1)), min_size=2, max_size=12),
+    x=st.floats(-0.2, 0.2),
+    z=st.floats(0.1, 0.45),
+)
+def test_random_commands_never_diverge(engine, knots, x, z):
+    """Piecewise-constant random commands, switching instantly: the hardest inputs we allow."""
+    n = engine.nstep_for(HORIZON_S)
+    cmd = np.repeat(np.array(knots), -(-n // len(knots)), axis=0)[:n]
+    obj = (x, z) if abs(x) > 0.06 else (x, z + 0.5)  # never start inside the body
+    traj = engine.run(cmd[None], obj)
+    assert not traj.diverged[0]
+    assert np.isfinite(traj.body).all() and np.abs(traj.body).max() < 0.5
+    assert np.abs(traj.object_vel).max() < 10.0
+
+
+def test_blow_up_is_flagged_not_raised():
+    """An unstable design (absurd cable stiffness, coarse step) diverges and is flagged."""
+    design = SpiralDesign(tendon_kp_n_per_m=1e9, tendon_kv_ns_per_m=0.0, tendon_max_force_n=1e9,
+                          armature_tip_kgm2=0.0)
+    eng = RolloutEngine(SceneSpec(design=design, sim=SimOptions(timestep_s=0.01, integrator="Euler")))
+    good = RolloutEngine(SceneSpec())
+    cmd = np.tile([1.0, 0.0], (200, 1))[None]
+    assert eng.run(cmd, FAR_AWAY).diverged[0]
+    assert not good.run(cmd, FAR_AWAY).diverged[0]
+
+
+def test_bad_command_shapes_are_rejected(engine):
+    with pytest.raises(ValueError, match=r"\(nbatch, nstep, 2\)"):
+        engine.run(np.zeros((10, 2)), FAR_AWAY)
+    with pytest.raises(ValueError, match="NaN"):
+        engine.run(np.full((1, 10, 2), np.nan), FAR_AWAY)
