@@ -182,8 +182,9 @@ def test_random_commands_never_diverge(engine, knots, x, z):
     assert np.abs(traj.object_vel).max() < 10.0
 
 
-def test_blow_up_is_flagged_not_raised():
+def test_blow_up_is_flagged_not_raised(tmp_path, monkeypatch):
     """An unstable design (absurd cable stiffness, coarse step) diverges and is flagged."""
+    monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning log to the working directory
     design = SpiralDesign(tendon_kp_n_per_m=1e9, tendon_kv_ns_per_m=0.0, tendon_max_force_n=1e9,
                           armature_tip_kgm2=0.0)
     eng = RolloutEngine(SceneSpec(design=design, sim=SimOptions(timestep_s=0.01, integrator="Euler")))
