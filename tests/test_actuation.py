@@ -207,3 +207,5 @@ def test_tendon_commands_argument_validation():
         tendon_commands(neutral_p(), np.zeros((2, 2)), T)
     with pytest.raises(ValueError, match="24"):
         tendon_commands(np.zeros((2, 23)), [0.0], T)
+    with pytest.raises(ValueError, match="nbatch"):
+        tendon_commands(np.zeros((2, 3, 24)), [0.0], T)

@@ -90,13 +90,13 @@ class ParamBounds:
         for name, sl in PARAM_LAYOUT.items():
             if name not in spec:
                 raise ValueError(f"bounds missing parameter {name!r}")
-            pair = spec[name]
+            pair, size = spec[name], sl.stop - sl.start
             if len(pair) != 2:
                 raise ValueError(f"bounds for {name!r} must be a (lo, hi) pair, got {pair!r}")
             try:
-                lo[sl], hi[sl] = np.broadcast_to(pair[0], sl.stop - sl.start), np.broadcast_to(pair[1], sl.stop - sl.start)
+                lo[sl], hi[sl] = np.broadcast_to(pair[0], size), np.broadcast_to(pair[1], size)
             except ValueError as err:
-                raise ValueError(f"bounds for {name!r} need scalars or {sl.stop - sl.start} entries: {err}") from None
+                raise ValueError(f"bounds for {name!r} need scalars or {size} entries: {err}") from None
         return cls(lo, hi)
 
     def contains(self, p) -> np.ndarray:
@@ -156,7 +156,8 @@ def time_warp(s, k_w, c_w) -> np.ndarray:
     Returns:
         (nbatch, nstep) zeta.
     """
-    k_w, c_w = np.atleast_1d(np.asarray(k_w, dtype=float))[:, None], np.atleast_1d(np.asarray(c_w, dtype=float))[:, None]
+    k_w = np.atleast_1d(np.asarray(k_w, dtype=float))[:, None]
+    c_w = np.atleast_1d(np.asarray(c_w, dtype=float))[:, None]
     if np.any(k_w <= 0):
         raise ValueError(f"k_w must be > 0, got {k_w.ravel()}")
     lo, hi = _sigmoid(-k_w * c_w), _sigmoid(k_w * (1.0 - c_w))
@@ -254,6 +255,9 @@ def tendon_commands(p, times, horizon_s: float, width: float = PHASE_WIDTH) -> n
     times = np.asarray(times, dtype=float)
     if times.ndim != 1:
         raise ValueError(f"times must have shape (nstep,), got {times.shape}")
+    p = np.asarray(p, dtype=float)
+    if p.ndim not in (1, 2):
+        raise ValueError(f"p must have shape (24,) or (nbatch, 24), got {p.shape}")
     q = unpack(np.atleast_2d(p))
     s = times / horizon_s
     eta = time_warp(s, q["k_w"], q["c_w"]) - 0.5

@@ -236,9 +236,8 @@ def throw_success(v_rel, d_des, v_min, max_dir_err_deg: float = 5.0) -> np.ndarr
 
     A NaN v_rel (no release, or diverged via :func:`release_velocity_of`) is not a success.
     """
-    with np.errstate(invalid="ignore"):
-        err = release_direction_error_deg(v_rel, d_des)
-        return (err < max_dir_err_deg) & (np.linalg.norm(np.asarray(v_rel, dtype=float), axis=-1) >= v_min)
+    err = release_direction_error_deg(v_rel, d_des)
+    return (err < max_dir_err_deg) & (np.linalg.norm(np.asarray(v_rel, dtype=float), axis=-1) >= v_min)
 
 
 def grasp_cost(traj, weights: ObjectiveWeights = ObjectiveWeights()) -> np.ndarray:

@@ -1,0 +1,157 @@
+"""The ``spirob-olr`` console script.
+
+Every command composes the Hydra config in ``conf/`` (the one in the working
+directory, else the repository's) and accepts Hydra-style overrides after its
+options, e.g. ``spirob-olr model --out robot.xml robot.length_m=0.3``.
+"""
+
+from __future__ import annotations
+
+import argparse
+import sys
+from pathlib import Path
+from typing import Any, Optional, Sequence
+
+import numpy as np
+import yaml
+
+__all__ = ["main", "load_config", "find_config_dir"]
+
+REPO_CONF = Path(__file__).resolve().parents[2] / "conf"
+
+
+def find_config_dir(explicit: Optional[str] = None) -> Path:
+    """``explicit``, else ./conf, else the repository's conf/ (editable installs)."""
+    for candidate in ([Path(explicit)] if explicit else []) + [Path.cwd() / "conf", REPO_CONF]:
+        if (candidate / "config.yaml").is_file():
+            return candidate.resolve()
+    raise SystemExit(f"no Hydra config found (looked for config.yaml in {explicit or './conf'} and {REPO_CONF})")
+
+
+def load_config(overrides: Sequence[str] = (), config_dir: Optional[str] = None) -> dict[str, Any]:
+    """Compose ``conf/config.yaml`` with Hydra overrides into a plain dict."""
+    from hydra import compose, initialize_config_dir
+    from omegaconf import OmegaConf
+
+    with initialize_config_dir(config_dir=str(find_config_dir(config_dir)), version_base="1.3"):
+        cfg = compose(config_name="config", overrides=list(overrides))
+    return OmegaConf.to_container(cfg, resolve=True)
+
+
+def _engine(cfg: dict[str, Any]):
+    from .config import scene_from_cfg
+    from .sim import RolloutEngine
+
+    return RolloutEngine(scene_from_cfg(cfg), nthread=cfg["parallel"]["nthread"])
+
+
+def cmd_model(args, cfg) -> int:
+    from .config import scene_from_cfg
+    from .robot import build_scene
+
+    scene = scene_from_cfg(cfg)
+    out = Path(args.out)
+    out.parent.mkdir(parents=True, exist_ok=True)
+    out.write_text(build_scene(scene))
+    units = scene.design.units()
+    print(f"wrote {out}: {units.n} units, length {units.total_length:.3f} m, gamma {units.gamma:.4f}, "
+          f"b {units.b:.4f}, delta-theta {np.degrees(units.delta_theta):.2f} deg")
+    return 0
+
+
+def _read_commands(args, nstep: int, dt: float) -> np.ndarray:
+    """(nstep, 2) commands from --constant or a file (.npy (n, 2) or CSV t,u_L,u_R), held between samples."""
+    if args.commands is None:
+        return np.tile(np.clip(args.constant, 0, 1), (nstep, 1))
+    path = Path(args.commands)
+    if path.suffix == ".npy":
+        data = np.load(path, allow_pickle=False)
+        times = np.linspace(0, (nstep - 1) * dt, len(data))
+    else:
+        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+        if table.shape[1] != 3:
+            raise SystemExit(f"{path}: expected columns t,u_L,u_R, got {table.shape[1]} columns")
+        times, data = table[:, 0], table[:, 1:]
+    if data.ndim != 2 or data.shape[1] != 2:
+        raise SystemExit(f"{path}: expected (n, 2) commands, got shape {data.shape}")
+    # zero-order hold: the sample in force at each physics step
+    t = np.arange(nstep) * dt
+    idx = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(data) - 1)
+    return np.clip(data[idx], 0.0, 1.0)
+
+
+def cmd_simulate(args, cfg) -> int:
+    from .viz import plot_rollout
+
+    engine = _engine(cfg)
+    horizon = args.horizon if args.horizon is not None else cfg["horizon_s"]
+    nstep = engine.nstep_for(horizon)
+    commands = _read_commands(args, nstep, engine.timestep)
+    traj = engine.run(commands[None], tuple(args.object))
+    out = Path(args.out)
+    out.mkdir(parents=True, exist_ok=True)
+    np.savez_compressed(out / "trajectory.npz", **{k: v for k, v in traj.__dict__.items()})
+    fig = plot_rollout(traj, 0, engine.scene.object.radius_m,
+                       title=f"object start ({args.object[0]:.3f}, {args.object[1]:.3f}) m")
+    fig.savefig(out / "rollout.png", dpi=120)
+    print(f"wrote {out / 'trajectory.npz'} and {out / 'rollout.png'}")
+    print(f"diverged: {bool(traj.diverged[0])}; tip at end {np.round(traj.tip[0, -1], 4).tolist()} m; "
+          f"object at end {np.round(traj.object_pos[0, -1], 4).tolist()} m; "
+          f"units touching the object at end: {int(traj.unit_contact[0, -1].sum())}")
+    return 1 if traj.diverged[0] else 0
+
+
+def cmd_compose_params(args, cfg) -> int:
+    text = yaml.safe_dump(cfg, sort_keys=False)
+    out = Path(args.out)
+    if args.check:
+        current = out.read_text() if out.exists() else ""
+        if current != text:
+            print(f"{out} is out of date with conf/; run `spirob-olr compose-params`", file=sys.stderr)
+            return 1
+        print(f"{out} matches conf/")
+        return 0
+    out.write_text(text)
+    print(f"wrote {out}")
+    return 0
+
+
+def build_parser() -> argparse.ArgumentParser:
+    parser = argparse.ArgumentParser(prog="spirob-olr", description=__doc__,
+                                     formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--config-dir", help="Hydra config directory (default ./conf)")
+    sub = parser.add_subparsers(dest="command", required=True)
+
+    p = sub.add_parser("model", help="write the MJCF of the configured design")
+    p.add_argument("--out", default="robot.xml")
+    p.set_defaults(func=cmd_model)
+
+    p = sub.add_parser("simulate", help="run one rollout and write the trajectory and a plot")
+    src = p.add_mutually_exclusive_group()
+    src.add_argument("--constant", nargs=2, type=float, metavar=("U_L", "U_R"), default=[1.0, 0.0],
+                     help="constant commands in [0, 1] (default 1 0: full left pull)")
+    src.add_argument("--commands", help=".npy (n, 2) or CSV with header and columns t,u_L,u_R (s, -, -)")
+    p.add_argument("--object", nargs=2, type=float, metavar=("X", "Z"), default=[-0.04, 0.40],
+                   help="object start in metres (default -0.04 0.40)")
+    p.add_argument("--horizon", type=float, help="seconds (default: horizon_s from the config)")
+    p.add_argument("--out", default="outputs/simulate")
+    p.set_defaults(func=cmd_simulate)
+
+    p = sub.add_parser("compose-params", help="compose conf/ into params.yaml (what `dvc exp run` does)")
+    p.add_argument("--out", default="params.yaml")
+    p.add_argument("--check", action="store_true", help="exit 1 if the file differs from conf/")
+    p.set_defaults(func=cmd_compose_params)
+    return parser
+
+
+def main(argv: Optional[Sequence[str]] = None) -> int:
+    args, overrides = build_parser().parse_known_args(argv)
+    bad = [o for o in overrides if o.startswith("-")]
+    if bad:
+        raise SystemExit(f"unknown option(s) {bad}; config overrides look like key=value")
+    cfg = load_config(overrides, args.config_dir)
+    return args.func(args, cfg)
+
+
+if __name__ == "__main__":
+    sys.exit(main())

@@ -1,0 +1,213 @@
+import math
+import warnings
+
+import numpy as np
+import pytest
+
+from spirob_olr.objectives import (
+    ObjectiveWeights,
+    a_dir,
+    a_gap,
+    a_vel,
+    a_wrap,
+    find_release,
+    grasp_cost,
+    j_enc,
+    j_grasp,
+    j_throw,
+    release_direction_error_deg,
+    release_velocity_of,
+    throw_cost,
+    throw_success,
+    v_rel,
+)
+from spirob_olr.sim.engine import Trajectory
+
+NSTEP = 201
+W = ObjectiveWeights()
+
+
+def circle(centre, radius, theta0, turns, nstep=NSTEP):
+    """(1, nstep, 2) points at angle theta0 + 2 pi turns t/T about a (nstep, 2) or (2,) centre."""
+    th = theta0 + 2 * np.pi * turns * np.linspace(0, 1, nstep)
+    return (np.asarray(centre) + radius * np.stack([np.cos(th), np.sin(th)], axis=-1))[None]
+
+
+def moving_centre(nstep=NSTEP):
+    t = np.linspace(0, 1, nstep)
+    return np.stack([0.3 + 0.5 * t, 0.1 - 0.2 * t], axis=-1)
+
+
+def ring(centre, radius, n=12):
+    """(1, nstep, n, 2) body samples evenly spread on a circle about a (nstep, 2) centre."""
+    th = np.linspace(0, 2 * np.pi, n, endpoint=False)
+    return (centre[:, None, :] + radius * np.stack([np.cos(th), np.sin(th)], axis=-1)[None])[None]
+
+
+# --- weights ---------------------------------------------------------------------
+
+def test_weights_defaults_and_from_dict():
+    assert (W.w_wrap, W.w_gap, W.w_dir, W.w_vel, W.delta, W.failure_penalty) == (1.0, 20.0, 5.0, 10.0, 1e-3, 20.0)
+    w = ObjectiveWeights.from_dict({"w_gap": 3, "failure_penalty": 50.0})
+    assert (w.w_gap, w.failure_penalty, w.w_wrap) == (3.0, 50.0, 1.0)
+    with pytest.raises(ValueError, match="w_gapp"):
+        ObjectiveWeights.from_dict({"w_gapp": 1.0})
+
+
+@pytest.mark.parametrize("field", ["w_wrap", "w_gap", "w_dir", "w_vel", "delta", "failure_penalty"])
+def test_weights_must_be_positive(field):
+    with pytest.raises(ValueError, match=field):
+        ObjectiveWeights(**{field: 0.0})
+    with pytest.raises(ValueError, match=field):
+        ObjectiveWeights(**{field: float("nan")})
+
+
+# --- enclosure -------------------------------------------------------------------
+
+@pytest.mark.parametrize("theta0", [0.3, np.pi, -np.pi, np.pi - 1e-9])
+def test_ccw_loop_sweeps_two_pi_even_across_the_seam(theta0):
+    obj = np.broadcast_to([0.2, 0.1], (1, NSTEP, 2))
+    sweep = a_wrap(circle([0.2, 0.1], 0.05, theta0, 1.0), obj)
+    assert sweep.shape == (1, NSTEP)
+    assert sweep[0, -1] == pytest.approx(2 * np.pi, abs=1e-9)
+    assert sweep[0, 0] == 0 and sweep[0, NSTEP // 2] == pytest.approx(np.pi, abs=1e-9)
+
+
+def test_cw_loop_and_moving_object_and_per_item_index():
+    c = moving_centre()
+    tip = np.concatenate([circle(c, 0.04, 2.0, 1.0), circle(c, 0.04, -3.0, -1.0), circle(c, 0.04, 1.0, 1.5)])
+    obj = np.broadcast_to(c, (3, NSTEP, 2))
+    np.testing.assert_allclose(a_wrap(tip, obj, upto=-1), [2 * np.pi, -2 * np.pi, 3 * np.pi], atol=1e-9)
+    # (nbatch,) evaluation indices: quarter, half and full horizon
+    np.testing.assert_allclose(a_wrap(tip, obj, upto=[50, 100, 200]), [np.pi / 2, -np.pi, 3 * np.pi], atol=1e-9)
+
+
+def test_a_gap_of_body_on_circle_is_radius():
+    c = moving_centre()
+    gap = a_gap(ring(c, 0.07), c[None])
+    assert gap.shape == (1, NSTEP)
+    np.testing.assert_allclose(gap, 0.07, rtol=1e-12)
+
+
+def test_j_enc_and_j_grasp_hand_values():
+    c = moving_centre()
+    tip, body, obj = circle(c, 0.05, 0.0, 1.0), ring(c, 0.05), c[None]
+    # full loop, gap 0.05 m: -1 * 2 pi + 20 * 0.05
+    assert j_grasp(tip, body, obj)[0] == pytest.approx(-2 * np.pi + 1.0, abs=1e-9)
+    assert j_enc(tip, body, obj, upto=100)[0] == pytest.approx(-np.pi + 1.0, abs=1e-9)
+    w = ObjectiveWeights(w_wrap=2.0, w_gap=10.0)
+    assert j_enc(tip, body, obj, w)[0, 50] == pytest.approx(-2.0 * np.pi / 2 + 0.5, abs=1e-9)
+
+
+def test_diverged_grasp_gets_penalty_without_warnings():
+    c = moving_centre()
+    tip = np.concatenate([circle(c, 0.05, 0.0, 1.0), np.full((1, NSTEP, 2), np.nan)])
+    body = np.concatenate([ring(c, 0.05), np.full((1, NSTEP, 12, 2), np.inf)])
+    obj = np.concatenate([c[None], np.full((1, NSTEP, 2), np.inf)])
+    with warnings.catch_warnings():
+        warnings.simplefilter("error")
+        cost = j_grasp(tip, body, obj, diverged=np.array([True, True]))
+    np.testing.assert_array_equal(cost, [20.0, 20.0])
+
+
+# --- release ---------------------------------------------------------------------
+
+def test_find_release_uses_last_separation_and_rejects_no_release():
+    contact = np.array([
+        [0, 1, 1, 0, 0, 1, 1, 0, 0],  # two separations: the last one (6 -> 7)
+        [1, 1, 1, 1, 0, 0, 0, 0, 0],  # in contact from the start
+        [0, 0, 0, 0, 0, 0, 0, 0, 1],  # contact only at the final step: no separation
+        [0, 1, 1, 0, 0, 0, 1, 1, 1],  # regained contact until the end: no release
+        [0, 0, 0, 0, 0, 0, 0, 0, 0],  # never in contact
+        [1, 1, 1, 1, 1, 1, 1, 1, 0],  # separation at the very last step
+    ], dtype=bool)
+    t_minus, t_plus = find_release(contact)
+    np.testing.assert_array_equal(t_minus, [6, 3, -1, -1, -1, 7])
+    np.testing.assert_array_equal(t_plus, [7, 4, -1, -1, -1, 8])
+
+
+def test_v_rel_reads_object_velocity_after_release():
+    vel = np.arange(2 * 5 * 2, dtype=float).reshape(2, 5, 2)
+    v = v_rel(vel, np.array([3, -1]))
+    np.testing.assert_array_equal(v[0], [6.0, 7.0])
+    assert np.all(np.isnan(v[1]))
+
+
+def test_a_dir_aligned_opposite_and_a_vel():
+    d = np.array([0.6, 0.8])
+    v = np.array([2 * d, -2 * d, [0.8, -0.6]])
+    delta = 1e-3
+    np.testing.assert_allclose(a_dir(v, d, delta), [1 - 2 / (2 + delta), 1 + 2 / (2 + delta), 1.0], atol=1e-15)
+    assert a_dir(v[:1], d, delta)[0] < 1e-3 and a_dir(v[1:2], d, delta)[0] == pytest.approx(2, abs=1e-3)
+    # direction is normalized: a non-unit d_des gives the same value
+    np.testing.assert_allclose(a_dir(v, 5 * d, delta), a_dir(v, d, delta), atol=1e-15)
+    np.testing.assert_allclose(a_vel(v, 1.5), [-0.5, -0.5, 0.5], atol=1e-15)
+
+
+def test_direction_error_degrees():
+    d = np.array([1.0, 0.0])
+    v = np.array([[3.0, 0.0], [0.0, 2.0], [-1.0, 0.0], [1.0, -1.0], [0.0, 0.0]])
+    err = release_direction_error_deg(v, d)
+    np.testing.assert_allclose(err[:4], [0.0, 90.0, 180.0, 45.0], atol=1e-12)
+    assert np.isnan(err[4])
+
+
+def test_throw_success_boundaries():
+    d = np.array([0.0, 1.0])  # straight up
+
+    def at(deg, speed):
+        r = math.radians(deg)
+        return [speed * math.sin(r), speed * math.cos(r)]
+
+    v = np.array([at(4.9, 2.5), at(5.1, 2.5), at(-4.9, 2.5), at(0.0, 1.999), at(0.0, 2.0), [np.nan, np.nan]])
+    np.testing.assert_array_equal(throw_success(v, d, v_min=2.0), [True, False, True, False, True, False])
+    np.testing.assert_array_equal(throw_success(v[:2], d, v_min=2.0, max_dir_err_deg=6.0), [True, True])
+
+
+# --- pick-and-throw cost -----------------------------------------------------------
+
+def throw_scene():
+    """Three copies of one rollout: tip half-loops about a fixed object at 0.05 m, body at 0.05 m.
+
+    Item 0 releases at 120 -> 121 with v = (0, 3) m/s; item 1 never separates;
+    item 2 is like item 0 but diverged.
+    """
+    c = np.broadcast_to([0.3, 0.0], (NSTEP, 2))
+    tip = np.repeat(circle(c, 0.05, 0.0, 0.5), 3, axis=0)
+    body = np.repeat(ring(c, 0.05), 3, axis=0)
+    obj = np.repeat(c[None], 3, axis=0)
+    vel = np.zeros((3, NSTEP, 2))
+    vel[:, 121] = [0.0, 3.0]
+    contact = np.zeros((3, NSTEP), dtype=bool)
+    contact[:, 40:121] = True
+    contact[1, 121:] = True
+    return tip, body, obj, vel, contact, np.array([False, False, True])
+
+
+def test_j_throw_hand_value_and_failures():
+    tip, body, obj, vel, contact, diverged = throw_scene()
+    cost = j_throw(tip, body, obj, vel, contact, d_des=[0.0, 1.0], v_min=2.5, diverged=diverged)
+    # J_enc(t^- = 120): sweep pi * 120/200, gap 0.05; aligned 3 m/s vs v_min 2.5
+    expected = -np.pi * 0.6 + 20 * 0.05 + 5 * (1 - 3 / (3 + 1e-3)) + 10 * (2.5 - 3.0)
+    assert cost[0] == pytest.approx(expected, abs=1e-9)
+    np.testing.assert_array_equal(cost[1:], [20.0, 20.0])
+
+
+def test_trajectory_wrappers():
+    tip, body, obj, vel, contact, diverged = throw_scene()
+    nbatch, nstep = contact.shape
+    unit_contact = np.zeros((nbatch, nstep, 4), dtype=bool)
+    unit_contact[..., 2] = contact
+    traj = Trajectory(
+        times=np.linspace(0, 2, nstep), commands=np.full((nbatch, nstep, 2), 0.5), tip=tip, body=body,
+        object_pos=obj, object_vel=vel, unit_contact=unit_contact, joint_angle=np.zeros((nbatch, nstep, 4)),
+        tendon_force=np.zeros((nbatch, nstep, 2)), diverged=diverged)
+    cost = throw_cost(traj, [0.0, 1.0], 2.5)
+    assert cost[0] == pytest.approx(-np.pi * 0.6 + 1.0 + 5 * (1 - 3 / 3.001) - 5.0, abs=1e-9)
+    np.testing.assert_array_equal(cost[1:], [20.0, 20.0])
+    # grasp: half loop at T, item 2 diverged
+    np.testing.assert_allclose(grasp_cost(traj), [-np.pi + 1.0, -np.pi + 1.0, 20.0], atol=1e-9)
+    v = release_velocity_of(traj)
+    np.testing.assert_array_equal(v[0], [0.0, 3.0])
+    assert np.all(np.isnan(v[1:]))
+    np.testing.assert_array_equal(throw_success(v, [0.0, 1.0], 2.5), [True, False, False])
