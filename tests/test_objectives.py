@@ -55,11 +55,22 @@ def test_weights_defaults_and_from_dict():
 
 
 @pytest.mark.parametrize("field", ["w_wrap", "w_gap", "w_dir", "w_vel", "delta", "failure_penalty"])
-def test_weights_must_be_positive(field):
+def test_weights_must_be_finite_and_non_negative(field):
     with pytest.raises(ValueError, match=field):
-        ObjectiveWeights(**{field: 0.0})
+        ObjectiveWeights(**{field: -1.0})
     with pytest.raises(ValueError, match=field):
         ObjectiveWeights(**{field: float("nan")})
+
+
+@pytest.mark.parametrize("field", ["delta", "failure_penalty"])
+def test_regularizer_and_penalty_must_be_positive(field):
+    with pytest.raises(ValueError, match=field):
+        ObjectiveWeights(**{field: 0.0})
+
+
+def test_a_zero_weight_switches_a_term_off():
+    """The ablations (without A_wrap, without A_gap) set one weight to zero."""
+    assert ObjectiveWeights(w_wrap=0.0).w_wrap == 0.0 and ObjectiveWeights(w_gap=0.0).w_gap == 0.0
 
 
 # --- enclosure -------------------------------------------------------------------
@@ -201,7 +212,7 @@ def test_trajectory_wrappers():
     traj = Trajectory(
         times=np.linspace(0, 2, nstep), commands=np.full((nbatch, nstep, 2), 0.5), tip=tip, body=body,
         object_pos=obj, object_vel=vel, unit_contact=unit_contact, joint_angle=np.zeros((nbatch, nstep, 4)),
-        tendon_force=np.zeros((nbatch, nstep, 2)), diverged=diverged)
+        tendon_force=np.zeros((nbatch, nstep, 2)), diverged=diverged, final_state=np.zeros((nbatch, 1)))
     cost = throw_cost(traj, [0.0, 1.0], 2.5)
     assert cost[0] == pytest.approx(-np.pi * 0.6 + 1.0 + 5 * (1 - 3 / 3.001) - 5.0, abs=1e-9)
     np.testing.assert_array_equal(cost[1:], [20.0, 20.0])

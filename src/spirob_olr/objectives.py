@@ -46,7 +46,8 @@ class ObjectiveWeights:
     w_vel: s/m, weight of the speed term A_vel.
     delta: m/s, regularizer of A_dir's denominator.
     failure_penalty: cost of a diverged rollout or of a throw without release.
-    All must be > 0. The values are our choice (the paper does not list them).
+    Weights must be >= 0 (0 switches a term off: the ablations), delta and
+    failure_penalty > 0. The values are our choice (the paper does not list them).
     """
 
     w_wrap: float = 1.0
@@ -59,8 +60,10 @@ class ObjectiveWeights:
     def __post_init__(self):
         for f in fields(self):
             value = getattr(self, f.name)
-            if not (np.isfinite(value) and value > 0):
-                raise ValueError(f"ObjectiveWeights.{f.name} must be finite and > 0, got {value!r}")
+            strict = f.name in ("delta", "failure_penalty")
+            if not (np.isfinite(value) and (value > 0 if strict else value >= 0)):
+                bound = "> 0" if strict else ">= 0"
+                raise ValueError(f"ObjectiveWeights.{f.name} must be finite and {bound}, got {value!r}")
 
     @classmethod
     def from_dict(cls, spec: Mapping[str, float]) -> "ObjectiveWeights":

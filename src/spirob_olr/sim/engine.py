@@ -46,6 +46,8 @@ class Trajectory:
         unphysical state, or MuJoCo reset it (time stopped advancing). The
         arrays of a diverged rollout are not meaningful and must be scored
         as failures.
+    final_state: (nbatch, nstate) full physics state after the last step,
+        to continue a rollout (e.g. the grasp retention test).
     """
 
     times: np.ndarray
@@ -58,6 +60,7 @@ class Trajectory:
     joint_angle: np.ndarray
     tendon_force: np.ndarray
     diverged: np.ndarray
+    final_state: np.ndarray
 
     @property
     def contact(self) -> np.ndarray:
@@ -108,7 +111,6 @@ class RolloutEngine:
         self._object_qpos = m.jnt_qposadr[m.joint("object_x").id]
         self._obstacle_body = m.body("obstacle").id
         self._obstacle_geom = m.geom("obstacle").id
-        self._qpos_units = slice(0, self.n_units)
         self._qpos_adr_state = 1  # FULLPHYSICS state = [time, qpos, qvel, act, ...]
 
     @property
@@ -137,14 +139,26 @@ class RolloutEngine:
         m.geom_size[self._obstacle_geom, 0] = obstacle.radius_m
         return m
 
-    def run(self, commands: np.ndarray, object_xz, obstacle: Optional[ObstacleSpec] = None) -> Trajectory:
-        """Roll out every command sequence from the same initial scene.
+    def run(
+        self,
+        commands: np.ndarray,
+        object_xz=None,
+        obstacle: Optional[ObstacleSpec] = None,
+        initial_state: Optional[np.ndarray] = None,
+        object_force: Optional[np.ndarray] = None,
+    ) -> Trajectory:
+        """Roll out every command sequence.
 
         Args:
             commands: (nbatch, nstep, 2) tendon commands (u_L, u_R); values are
                 clipped to [0, 1] by the actuators' control range.
-            object_xz: object start (x, z) in metres.
+            object_xz: object start (x, z) in metres, robot straight at rest;
+                or pass ``initial_state`` instead.
             obstacle: optional stationary cylinder for this scene.
+            initial_state: (nbatch, nstate) full physics states to start from
+                (e.g. ``Trajectory.final_state``); times restart at zero.
+            object_force: optional (nbatch, nstep, 2) external force (x, z) in N
+                applied to the object centre.
         """
         commands = np.ascontiguousarray(commands, dtype=np.float64)
         if commands.ndim != 3 or commands.shape[2] != 2:
@@ -153,15 +167,28 @@ class RolloutEngine:
             raise ValueError("commands contain NaN or infinite values")
         nbatch, nstep, _ = commands.shape
         model = self.model_for(obstacle)
-        init = np.tile(self.initial_state(object_xz), (nbatch, 1))
-        warm = np.zeros((nbatch, self.model.nv))
-        if self._pool is None:
-            state, sensor = mj_rollout.rollout(model, self._datas[0], init, commands, initial_warmstart=warm)
+        if initial_state is None:
+            if object_xz is None:
+                raise ValueError("give object_xz or initial_state")
+            init = np.tile(self.initial_state(object_xz), (nbatch, 1))
         else:
-            state, sensor = self._pool.rollout(model, self._datas, init, commands, initial_warmstart=warm)
-        return self._trajectory(commands, state, sensor)
+            init = np.array(initial_state, dtype=np.float64).reshape(nbatch, self.nstate)
+            init[:, 0] = 0.0
+        control, spec = commands, mujoco.mjtState.mjSTATE_CTRL
+        if object_force is not None:
+            qfrc = np.zeros((nbatch, nstep, self.model.nv))
+            dof = self.model.jnt_dofadr[self.model.joint("object_x").id]
+            qfrc[:, :, dof:dof + 2] = object_force
+            control = np.concatenate([commands, qfrc], axis=2)
+            spec = spec | mujoco.mjtState.mjSTATE_QFRC_APPLIED
+        warm = np.zeros((nbatch, self.model.nv))
+        runner = mj_rollout.rollout if self._pool is None else self._pool.rollout
+        datas = self._datas[0] if self._pool is None else self._datas
+        state, sensor = runner(model, datas, init, control, control_spec=int(spec), initial_warmstart=warm)
+        return self._trajectory(commands, init, state, sensor)
 
-    def _trajectory(self, commands: np.ndarray, state: np.ndarray, sensor: np.ndarray) -> Trajectory:
+    def _trajectory(self, commands: np.ndarray, init: np.ndarray, state: np.ndarray,
+                    sensor: np.ndarray) -> Trajectory:
         nbatch, nstep, _ = commands.shape
         dt = self.timestep
         xz = [0, 2]
@@ -172,9 +199,9 @@ class RolloutEngine:
         body_idx = self._samples[:, None] + np.array(xz)[None, :]
         body = sensor[:, :, body_idx]  # (nbatch, nstep, N, 2)
         tip, obj_pos, obj_vel = frame("tip"), frame("object_pos"), frame("object_vel")
-        # state[k] is after step k+1; the joint angle at time k*dt is state[k-1] (initial qpos is zero)
-        q = state[:, :, self._qpos_adr_state + np.arange(self.n_units)]
-        joint_angle = np.concatenate([np.zeros((nbatch, 1, self.n_units)), q[:, :-1]], axis=1)
+        # state[k] is after step k+1, so the joint angle at time k*dt is state[k-1] (init for k = 0)
+        joints = self._qpos_adr_state + np.arange(self.n_units)
+        joint_angle = np.concatenate([init[:, None, joints], state[:, :-1, joints]], axis=1)
         tension = -sensor[:, :, np.r_[self._sensor["force_left"], self._sensor["force_right"]]]
 
         expected_time = dt * np.arange(1, nstep + 1)
@@ -196,4 +223,5 @@ class RolloutEngine:
             joint_angle=joint_angle,
             tendon_force=tension,
             diverged=diverged,
+            final_state=state[:, -1].copy(),
         )
