@@ -36,6 +36,7 @@ __all__ = [
     "MOUNT_DEPTH_M",
     "overlaps_rest_pose",
     "ReachMap",
+    "probe_commands",
     "sample_conditions",
 ]
 
@@ -103,7 +104,9 @@ class TaskCondition:
             raise ConditionError("a throw needs a nonzero unit direction, got a zero/missing direction")
         norm = math.hypot(*d)
         if abs(norm - 1.0) > UNIT_TOLERANCE:
-            raise ConditionError(f"direction must have unit length (tolerance {UNIT_TOLERANCE}), got {d} with norm {norm}")
+            raise ConditionError(
+                f"direction must have unit length (tolerance {UNIT_TOLERANCE}), got {d} with norm {norm}"
+            )
         if self.v_min_mps < 0:
             raise ConditionError(f"v_min_mps must be >= 0, got {self.v_min_mps}")
 
@@ -138,7 +141,8 @@ class TaskCondition:
         xi = np.asarray(xi, dtype=float)
         if xi.shape != (XI_DIM,):
             raise ConditionError(f"xi must have shape ({XI_DIM},), got {xi.shape}")
-        return cls(float(xi[0]), float(xi[1]), float(xi[2]), (float(xi[3]), float(xi[4])), float(xi[5]), obstacle)
+        x, z, tau, dx, dz, v_min = (float(v) for v in xi)
+        return cls(x, z, tau, (dx, dz), v_min, obstacle)
 
     def to_dict(self) -> dict:
         """JSON-friendly dict (numbers and lists); ``obstacle`` only when present."""
@@ -242,9 +246,10 @@ def overlaps_rest_pose(units: UnitGeometry, x, z, radius_m: float, clearance_m: 
     return (inside | (dist <= radius_m + clearance_m)).reshape(x.shape)
 
 
-PROBE_GRID = 9  # (u_L, u_R) targets: a PROBE_GRID x PROBE_GRID lattice on [0, 1]^2
-PROBE_RAMPS_S = (0.3, 1.5)  # ramp 0 -> target over this time, then hold
-PROBE_RELEASES_S = ((0.2, 0.6), (0.5, 1.5))  # (ramp time, release time): ramp, hold, drop to 0
+PROBE_GRID = 17  # (u_L, u_R) targets: a PROBE_GRID x PROBE_GRID lattice on [0, 1]^2
+PROBE_RAMP_S = 1.0  # ramp 0 -> target over this time, then hold
+PROBE_HORIZON_S = 2.5  # probe rollout length
+PROBE_SETTLE_S = 2.0  # only poses held from this time on count as reach
 PROBE_OBJECT_XZ = (1.0, 1.0)  # object parked outside the sweep of a 0.46 m robot
 
 
@@ -253,26 +258,25 @@ def probe_commands(nstep: int, dt: float) -> np.ndarray:
     t = dt * np.arange(nstep)
     g = np.linspace(0.0, 1.0, PROBE_GRID)
     targets = np.stack(np.meshgrid(g, g, indexing="ij"), axis=-1).reshape(-1, 2)
-    shapes = [np.clip(t / r, 0.0, 1.0) for r in PROBE_RAMPS_S]
-    shapes += [np.clip(t / r, 0.0, 1.0) * (t < release) for r, release in PROBE_RELEASES_S]
-    return np.concatenate([s[None, :, None] * targets[:, None, :] for s in shapes])
+    shape = np.clip(t / PROBE_RAMP_S, 0.0, 1.0)
+    return shape[None, :, None] * targets[:, None, :]
 
 
 @dataclass(frozen=True, eq=False)
 class ReachMap:
     """Where the distal half of the robot's body can go, measured on the simulator.
 
-    Construction (:meth:`build`): a fixed, deterministic probe set
-    (:func:`probe_commands`) is rolled out over the horizon with the object
-    parked at PROBE_OBJECT_XZ and any obstacle parked far away: ramps from 0
-    to each (u_L, u_R) of a 9 x 9 lattice on [0, 1]^2 over 0.3 s and 1.5 s,
-    and ramp-hold-release profiles (ramp over 0.2 s, drop to 0 at 0.6 s;
-    ramp over 0.5 s, drop at 1.5 s) that whip the body back through the
-    space behind the curled pose; 324 rollouts. Every position of the body
-    samples with index >= N/2 (the distal half), at every physics step of
-    every non-diverged rollout, marks its raster cell as visited. A cell is
-    reachable when its centre lies within ``tolerance_m`` of a visited cell
-    centre (Euclidean distance transform).
+    Reach means "a held command can put the distal body there", because a
+    grasp must hold the object at the end of the horizon; places the body
+    only sweeps through while whipping do not count. Construction
+    (:meth:`build`): a fixed, deterministic probe set (:func:`probe_commands`)
+    is rolled out with the object parked at PROBE_OBJECT_XZ and any obstacle
+    parked far away: ramps from 0 over 1 s to each (u_L, u_R) of a 17 x 17
+    lattice on [0, 1]^2, then held (289 rollouts of 2.5 s). Every position of
+    the body samples with index >= N/2 (the distal half) in the settled part
+    (t >= 2 s) of every non-diverged rollout marks its raster cell as
+    visited. A cell is reachable when its centre lies within ``tolerance_m``
+    of a visited cell centre (Euclidean distance transform).
 
     grid: (nx, nz) bool, reachable cells.
     origin_m: (2,) centre (x, z) of cell [0, 0] (m); cell [i, j] has centre
@@ -289,20 +293,21 @@ class ReachMap:
     tolerance_m: float
 
     @classmethod
-    def build(cls, engine, workspace: Workspace = Workspace(), horizon_s: float = 3.5,
-              cell_m: float = 0.005, tolerance_m: float = 0.02, batch: int = 81) -> "ReachMap":
+    def build(cls, engine, workspace: Workspace = Workspace(), cell_m: float = 0.005,
+              tolerance_m: float = 0.02, batch: int = 96) -> "ReachMap":
         """Run the probe rollouts on ``engine`` (a RolloutEngine) and rasterize the distal body."""
         (x0, x1), (z0, z1) = workspace.x_range_m, workspace.z_range_m
         kx = math.ceil((max(-x0, x1) + tolerance_m) / cell_m)
         kz0, kz1 = math.floor((z0 - tolerance_m) / cell_m), math.ceil((z1 + tolerance_m) / cell_m)
         origin = np.array([-kx * cell_m, kz0 * cell_m])
         visited = np.zeros((2 * kx + 1, kz1 - kz0 + 1), dtype=bool)
-        commands = probe_commands(engine.nstep_for(horizon_s), engine.timestep)
+        commands = probe_commands(engine.nstep_for(PROBE_HORIZON_S), engine.timestep)
+        settled = engine.nstep_for(PROBE_SETTLE_S)
         parked = ObstacleSpec(x_m=OBSTACLE_PARKED_X_M, z_m=0.0)
         distal = (engine.n_samples + 1) // 2
         for start in range(0, len(commands), batch):
             traj = engine.run(commands[start:start + batch], PROBE_OBJECT_XZ, obstacle=parked)
-            pts = traj.body[~traj.diverged][:, :, distal:].reshape(-1, 2)
+            pts = traj.body[~traj.diverged][:, settled:, distal:].reshape(-1, 2)
             idx = np.rint((pts - origin) / cell_m).astype(int)
             ok = np.all((idx >= 0) & (idx < visited.shape), axis=1)
             visited[idx[ok, 0], idx[ok, 1]] = True
@@ -386,7 +391,8 @@ def sample_conditions(
         p = rng.uniform(lo, hi, size=(size, 2))
         tries += size
         x, z = p[:, 0], p[:, 1]
-        ok = workspace.contains(x, z) & ~overlaps_rest_pose(units, x, z, radius_m, clearance_m) & reach.reachable(x, z)
+        ok = workspace.contains(x, z) & reach.reachable(x, z)
+        ok &= ~overlaps_rest_pose(units, x, z, radius_m, clearance_m)
         kept.append(p[ok])
         count += int(ok.sum())
     if count < n:

@@ -1,0 +1,109 @@
+"""One task condition as a batched black-box objective: p-batch -> costs, success flags, outcomes.
+
+Every optimizer sees only this seam, so all of them share one evaluation path
+and one budget accounting (one rollout = one evaluation).
+"""
+
+from __future__ import annotations
+
+from dataclasses import dataclass, field
+
+import numpy as np
+
+from .actuation import PHASE_WIDTH, ParamBounds, tendon_commands
+from .conditions import TaskCondition
+from .objectives import (ObjectiveWeights, find_release, grasp_cost, release_direction_error_deg,
+                         release_velocity_of, throw_cost, throw_success)
+from .sim.engine import RolloutEngine, Trajectory
+from .success import GraspSuccessSpec, grasp_success
+
+__all__ = ["Problem", "Evaluation"]
+
+
+@dataclass(frozen=True)
+class Evaluation:
+    """Outcomes of a batch of parameter vectors, each array of shape (nbatch,).
+
+    cost: J_grasp or J_throw; success: the task's success test; diverged:
+    the rollout blew up (scored with the failure penalty, never a success).
+    Throw only (NaN for grasps): release_speed_mps, direction_error_deg;
+    release_index: t_rel^+ step or -1.
+    """
+
+    cost: np.ndarray
+    success: np.ndarray
+    diverged: np.ndarray
+    release_speed_mps: np.ndarray
+    direction_error_deg: np.ndarray
+    release_index: np.ndarray
+
+    def __len__(self) -> int:
+        return int(self.cost.shape[0])
+
+
+@dataclass
+class Problem:
+    """Binds the rollout engine, one task condition and its cost.
+
+    Args:
+        engine: rollout engine of the scene.
+        condition: task condition (object start, task, direction, v_min, obstacle).
+        bounds: the parameter search box (raw p units).
+        weights: outcome-cost weights.
+        grasp_spec: grasp success thresholds.
+        horizon_s: control horizon T (s).
+        max_direction_error_deg: throw success threshold.
+        phase_width: transition width of g(t)'s phase functions.
+    """
+
+    engine: RolloutEngine
+    condition: TaskCondition
+    bounds: ParamBounds
+    weights: ObjectiveWeights = field(default_factory=ObjectiveWeights)
+    grasp_spec: GraspSuccessSpec = field(default_factory=GraspSuccessSpec)
+    horizon_s: float = 3.5
+    max_direction_error_deg: float = 5.0
+    phase_width: float = PHASE_WIDTH
+
+    def __post_init__(self) -> None:
+        self.times = np.arange(self.engine.nstep_for(self.horizon_s)) * self.engine.timestep
+
+    @property
+    def dim(self) -> int:
+        return int(self.bounds.lower.shape[0])
+
+    @property
+    def object_xz(self) -> tuple[float, float]:
+        return (self.condition.object_x_m, self.condition.object_z_m)
+
+    def commands(self, params: np.ndarray) -> np.ndarray:
+        """(nbatch, nstep, 2) tendon commands of parameter vectors (nbatch, 24)."""
+        return tendon_commands(np.atleast_2d(params), self.times, self.horizon_s, self.phase_width)
+
+    def rollout(self, params: np.ndarray) -> Trajectory:
+        return self.engine.run(self.commands(params), self.object_xz, self.condition.obstacle)
+
+    def evaluate(self, params: np.ndarray, judge: bool = True) -> Evaluation:
+        """Roll out ``params`` (nbatch, 24) and score them; ``judge=False`` skips success tests."""
+        return self.score(self.rollout(params), judge)
+
+    def score(self, traj: Trajectory, judge: bool = True) -> Evaluation:
+        n = traj.nbatch
+        nan = np.full(n, np.nan)
+        if self.condition.is_throw:
+            d_des, v_min = np.asarray(self.condition.direction), self.condition.v_min_mps
+            v = release_velocity_of(traj)
+            _, t_plus = find_release(traj.contact)
+            return Evaluation(
+                cost=throw_cost(traj, d_des, v_min, self.weights),
+                success=throw_success(v, d_des, v_min, self.max_direction_error_deg) & ~traj.diverged,
+                diverged=traj.diverged.copy(),
+                release_speed_mps=np.linalg.norm(v, axis=-1),
+                direction_error_deg=release_direction_error_deg(v, d_des),
+                release_index=np.where(traj.diverged, -1, t_plus),
+            )
+        success = (grasp_success(self.engine, traj, self.grasp_spec, self.condition.obstacle)
+                   if judge else np.zeros(n, bool))
+        return Evaluation(cost=grasp_cost(traj, self.weights), success=success, diverged=traj.diverged.copy(),
+                          release_speed_mps=nan, direction_error_deg=nan.copy(),
+                          release_index=np.full(n, -1))
