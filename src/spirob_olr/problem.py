@@ -17,7 +17,7 @@ from .objectives import (ObjectiveWeights, find_release, grasp_cost, release_dir
 from .sim.engine import RolloutEngine, Trajectory
 from .success import GraspSuccessSpec, grasp_success
 
-__all__ = ["Problem", "Evaluation"]
+__all__ = ["Problem", "FunctionProblem", "Evaluation"]
 
 
 @dataclass(frozen=True)
@@ -107,3 +107,27 @@ class Problem:
         return Evaluation(cost=grasp_cost(traj, self.weights), success=success, diverged=traj.diverged.copy(),
                           release_speed_mps=nan, direction_error_deg=nan.copy(),
                           release_index=np.full(n, -1))
+
+
+@dataclass
+class FunctionProblem:
+    """A known test function behind the Problem seam (for checking optimizers).
+
+    fn: maps (nbatch, d) raw parameters to (nbatch,) costs; a candidate
+    succeeds when its cost is at most ``success_below``.
+    """
+
+    fn: object
+    bounds: ParamBounds
+    success_below: float = -np.inf
+
+    @property
+    def dim(self) -> int:
+        return int(self.bounds.lower.shape[0])
+
+    def evaluate(self, params: np.ndarray, judge: bool = True) -> Evaluation:
+        cost = np.asarray(self.fn(np.atleast_2d(params)), dtype=float)
+        nan = np.full(cost.shape, np.nan)
+        return Evaluation(cost=cost, success=cost <= self.success_below, diverged=np.zeros(cost.shape, bool),
+                          release_speed_mps=nan, direction_error_deg=nan.copy(),
+                          release_index=np.full(cost.shape, -1))

@@ -18,7 +18,7 @@ import numpy as np
 from tqdm.auto import tqdm
 
 from ..actuation import ParamBounds
-from ..problem import Evaluation, Problem
+from ..problem import Evaluation, FunctionProblem, Problem
 
 __all__ = ["RefineResult", "BudgetedObjective", "BudgetExhausted", "progress_enabled"]
 
@@ -70,7 +70,8 @@ class BudgetedObjective:
     raised at the first success when ``stop_on_success``).
     """
 
-    def __init__(self, problem: Problem, budget: int, stop_on_success: bool = False, desc: str = ""):
+    def __init__(self, problem: "Problem | FunctionProblem", budget: int, stop_on_success: bool = False,
+                 desc: str = ""):
         if int(budget) != budget or budget < 1:
             raise ValueError(f"budget must be a positive integer number of rollouts, got {budget!r}")
         self.problem, self.budget, self.stop_on_success = problem, int(budget), stop_on_success

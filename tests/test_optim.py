@@ -1,0 +1,61 @@
+"""The budgeted CMA-ES refiner on known functions."""
+
+import numpy as np
+import pytest
+
+from spirob_olr.actuation import ParamBounds
+from spirob_olr.optim import CMAESConfig, refine_cmaes
+from spirob_olr.problem import FunctionProblem
+
+D = 24
+BOX = ParamBounds(np.full(D, -1.0), np.full(D, 1.0))
+SHIFT = np.linspace(-0.5, 0.5, D)
+
+
+def sphere(p):
+    return np.sum((p - SHIFT) ** 2, axis=1)
+
+
+def nonsmooth(p):
+    return np.sum(np.abs(p - SHIFT), axis=1) + np.floor(4 * np.abs(p[:, 0]))
+
+
+@pytest.mark.parametrize("fn", [sphere, nonsmooth])
+def test_cmaes_improves_within_the_exact_budget(fn):
+    x0 = np.zeros(D)
+    res = refine_cmaes(FunctionProblem(fn, BOX), x0, budget=300, seed=1)
+    assert res.evaluations == 300 == len(res.costs)
+    assert res.costs[0] == pytest.approx(fn(x0[None])[0])  # the start point counts
+    assert res.best_cost < 0.5 * res.costs[0]
+    assert res.best_cost == pytest.approx(res.costs.min())
+    assert BOX.contains(res.best_x)
+
+
+def test_budget_not_a_multiple_of_the_population_is_not_exceeded():
+    res = refine_cmaes(FunctionProblem(sphere, BOX), np.zeros(D), budget=50, seed=0, config=CMAESConfig(popsize=16))
+    assert res.evaluations == 50
+
+
+def test_stop_on_first_success():
+    problem = FunctionProblem(sphere, BOX, success_below=1.0)
+    res = refine_cmaes(problem, np.zeros(D), budget=2000, seed=0, stop_on_success=True)
+    # the generation in flight is rolled out as one batch, so at most a population is spent after it
+    assert res.success and 0 <= res.evaluations - res.evals_to_success < CMAESConfig().popsize
+    assert res.evaluations < 2000
+    assert sphere(res.success_x[None])[0] <= 1.0
+    assert not res.successes[: res.evals_to_success - 1].any() and res.successes[res.evals_to_success - 1]
+
+
+def test_same_seed_same_run_different_seed_different_run():
+    a = refine_cmaes(FunctionProblem(sphere, BOX), np.zeros(D), budget=100, seed=3)
+    b = refine_cmaes(FunctionProblem(sphere, BOX), np.zeros(D), budget=100, seed=3)
+    c = refine_cmaes(FunctionProblem(sphere, BOX), np.zeros(D), budget=100, seed=4)
+    np.testing.assert_array_equal(a.costs, b.costs)
+    assert not np.array_equal(a.costs, c.costs)
+
+
+def test_bad_budget_and_settings_are_named():
+    with pytest.raises(ValueError, match="budget"):
+        refine_cmaes(FunctionProblem(sphere, BOX), np.zeros(D), budget=0, seed=0)
+    with pytest.raises(ValueError, match="sigma0"):
+        CMAESConfig(sigma0=-0.1)
