@@ -33,7 +33,72 @@ sim:
   impratio: 10.0
   iterations: 50
   slack_fraction: 0.5
+task:
+  name: grasp
+  direction_deg: null
+  v_min_mps: 0.0
+objective:
+  w_wrap: 1.0
+  w_gap: 20.0
+  w_dir: 5.0
+  w_vel: 10.0
+  delta: 0.001
+  failure_penalty: 20.0
+  wrap_either_way: true
+success:
+  near_distance_m: 0.045
+  min_coverage_deg: 240.0
+  min_units_in_contact: 3
+  push_force_n: 0.1
+  push_directions: 8
+  push_duration_s: 0.5
+  max_push_displacement_m: 0.015
+  max_direction_error_deg: 5.0
+actuation:
+  phase_width: 0.04
+  bounds:
+    b0:
+    - 0.0
+    - 1.0
+    beta:
+    - -4.0
+    - 4.0
+    s0:
+    - -1.0
+    - 1.0
+    gamma:
+    - -4.0
+    - 4.0
+    kappa:
+    - 0.0
+    - 2.0
+    epsilon:
+    - -0.5
+    - 0.5
+    k_w:
+    - 1.0
+    - 20.0
+    c_w:
+    - 0.1
+    - 0.9
+    rho:
+    - -2.0
+    - 2.0
+    a:
+    - -1.0
+    - 1.0
+optimizer:
+  name: cmaes
+  sigma0: 0.2
+  popsize: 16
+  stall_generations: 15
+  budget: 1500
+  stop_on_success: true
 seed: 0
 horizon_s: 3.5
 parallel:
   nthread: 2
+solve:
+  x_m: -0.04
+  z_m: 0.4
+  out: outputs/solve

@@ -5,9 +5,18 @@ defaults:
   - robot: spirob46
   - object: cylinder15
   - sim: default
+  - task: grasp
+  - objective: default
+  - success: default
+  - actuation: default
+  - optimizer: cmaes
   - _self_
 
 seed: 0
 horizon_s: 3.5
 parallel:
   nthread: 2          # MuJoCo rollout threads per process
+solve:                # `spirob-olr solve`: one condition (aliases object.x, object.z)
+  x_m: -0.04
+  z_m: 0.40
+  out: outputs/solve

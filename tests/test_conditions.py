@@ -118,14 +118,15 @@ def test_rest_pose_overlap():
 
 
 def test_reach_map_physical_points(reach):
-    x = [0.0, -0.08, 0.08, 0.0, 0.0, 0.22, -0.227]
-    z = [L, 0.05, 0.05, 0.35, 1.0, 0.44, 0.45]
-    # tip at rest, both full-curl regions, the distal body at rest; beyond the arm's length: no
-    np.testing.assert_array_equal(reach.reachable(x, z), [True, True, True, True, False, False, False])
-    # no part of the body gets farther from the base than its length
+    x = [0.0, -0.08, 0.08, 0.0, 0.0, 0.0, 0.22, -0.227]
+    z = [0.30, 0.05, 0.05, 0.33, 0.44, 1.0, 0.44, 0.45]
+    # mid-body at rest, both full-curl regions; the tip region (no body left to wrap) and
+    # beyond the arm's length: no
+    np.testing.assert_array_equal(reach.reachable(x, z), [True, True, True, True, False, False, False, False])
+    # no graspable point lies farther from the base than L - wrap margin
     cx, cz = reach.cell_centres()
-    assert np.hypot(cx, cz)[reach.grid].max() <= L + reach.tolerance_m + reach.cell_m
-    assert 0.5 < reach.fraction_of_workspace() < 1.0
+    assert np.hypot(cx, cz)[reach.grid].max() <= L - 0.085 + reach.tolerance_m + reach.cell_m
+    assert 0.4 < reach.fraction_of_workspace() < 0.9
 
 
 def test_reach_map_is_mirror_symmetric_within_one_cell(reach):

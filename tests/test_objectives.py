@@ -222,3 +222,16 @@ def test_trajectory_wrappers():
     np.testing.assert_array_equal(v[0], [0.0, 3.0])
     assert np.all(np.isnan(v[1:]))
     np.testing.assert_array_equal(throw_success(v, [0.0, 1.0], 2.5), [True, False, False])
+
+
+def test_either_way_wrap_makes_mirror_images_cost_the_same():
+    """A clockwise loop (an object on the right, wrapped by a right curl) costs the same as its
+    counter-clockwise mirror image by default; the paper's signed sweep charges the clockwise one."""
+    obj = np.broadcast_to([0.2, 0.1], (1, NSTEP, 2))
+    ccw, cw = circle([0.2, 0.1], 0.05, 0.0, 1.0), circle([0.2, 0.1], 0.05, 0.0, -1.0)
+    body = np.broadcast_to(np.asarray(obj)[:, :, None, :] + 0.03, (1, NSTEP, 3, 2))
+    either, signed = ObjectiveWeights(), ObjectiveWeights(wrap_either_way=False)
+    assert j_enc(ccw, body, obj, either, upto=-1)[0] == pytest.approx(j_enc(cw, body, obj, either, upto=-1)[0])
+    gap = 20.0 * 0.03 * np.sqrt(2)
+    assert j_enc(ccw, body, obj, signed, upto=-1)[0] == pytest.approx(-2 * np.pi + gap)
+    assert j_enc(cw, body, obj, signed, upto=-1)[0] == pytest.approx(2 * np.pi + gap)

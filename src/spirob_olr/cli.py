@@ -101,6 +101,39 @@ def cmd_simulate(args, cfg) -> int:
     return 1 if traj.diverged[0] else 0
 
 
+# Short aliases accepted by `spirob-olr solve`, rewritten to the config keys.
+SOLVE_ALIASES = {"object.x": "solve.x_m", "object.z": "solve.z_m", "direction_deg": "task.direction_deg",
+                 "v_min": "task.v_min_mps", "budget": "optimizer.budget", "seed": "seed"}
+
+
+def rewrite_aliases(overrides: Sequence[str]) -> list[str]:
+    out = []
+    for item in overrides:
+        key, sep, value = item.partition("=")
+        out.append(f"{SOLVE_ALIASES.get(key, key)}{sep}{value}")
+    return out
+
+
+def cmd_solve(args, cfg) -> int:
+    from .config import cmaes_from_cfg, condition_from_cfg, problem_from_cfg
+    from .pipeline.solve import solve_condition, write_solution
+
+    solve = cfg["solve"]
+    engine = _engine(cfg)
+    condition = condition_from_cfg(cfg, solve["x_m"], solve["z_m"])
+    problem = problem_from_cfg(cfg, engine, condition)
+    opt = cfg["optimizer"]
+    result = solve_condition(problem, cmaes_from_cfg(cfg), budget=opt["budget"], seed=cfg["seed"],
+                             stop_on_success=opt["stop_on_success"])
+    out = Path(args.out or solve["out"])
+    summary = write_solution(problem, result, out)
+    print(f"{condition.condition_id}: success={summary['success']} after {summary['evaluations']} rollouts "
+          f"(first success at {summary['evals_to_success']}), best cost {summary['best_cost']:.3f}, "
+          f"{summary['wall_time_s']:.1f} s")
+    print(f"wrote {out}/solution.json, commands_100hz.csv, solve.png")
+    return 0 if summary["success"] else 2
+
+
 def cmd_compose_params(args, cfg) -> int:
     text = yaml.safe_dump(cfg, sort_keys=False)
     out = Path(args.out)
@@ -137,6 +170,13 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="outputs/simulate")
     p.set_defaults(func=cmd_simulate)
 
+    p = sub.add_parser("solve", help="CMA-ES for one task condition (e.g. task=grasp object.x=0.1 object.z=0.3)",
+                       description="Solve one condition from the neutral start. Overrides: task=grasp|throw, "
+                                   "object.x=, object.z= (m), direction_deg=, v_min= (m/s), budget=, seed=, "
+                                   "or any config key.")
+    p.add_argument("--out", help="output directory (default: solve.out from the config)")
+    p.set_defaults(func=cmd_solve)
+
     p = sub.add_parser("compose-params", help="compose conf/ into params.yaml (what `dvc exp run` does)")
     p.add_argument("--out", default="params.yaml")
     p.add_argument("--check", action="store_true", help="exit 1 if the file differs from conf/")
@@ -149,6 +189,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     bad = [o for o in overrides if o.startswith("-")]
     if bad:
         raise SystemExit(f"unknown option(s) {bad}; config overrides look like key=value")
+    if args.command == "solve":
+        overrides = rewrite_aliases(overrides)
     cfg = load_config(overrides, args.config_dir)
     return args.func(args, cfg)
 

@@ -23,7 +23,7 @@ from typing import Optional, Sequence
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
-from .config import from_mapping
+from .strict import from_mapping
 from .robot.design import UnitGeometry
 from .robot.mjcf import OBSTACLE_PARKED_X_M, ObstacleSpec
 
@@ -264,17 +264,21 @@ def probe_commands(nstep: int, dt: float) -> np.ndarray:
 
 @dataclass(frozen=True, eq=False)
 class ReachMap:
-    """Where the distal half of the robot's body can go, measured on the simulator.
+    """Where the robot can hold its body around an object, measured on the simulator.
 
-    Reach means "a held command can put the distal body there", because a
-    grasp must hold the object at the end of the horizon; places the body
-    only sweeps through while whipping do not count. Construction
+    Reach means "a held command can put a graspable part of the body there":
+    a grasp must hold the object at the end of the horizon, so places the
+    body only sweeps through while whipping do not count; and it needs body
+    beyond the object to wrap around it, so only centreline samples with arc
+    length in [L / 3, L - wrap_margin_m] count (the stiff proximal third
+    cannot wrap; ``wrap_margin_m`` ~ 240 deg of body around a 15 mm object,
+    the coverage the grasp success test asks for). Construction
     (:meth:`build`): a fixed, deterministic probe set (:func:`probe_commands`)
     is rolled out with the object parked at PROBE_OBJECT_XZ and any obstacle
     parked far away: ramps from 0 over 1 s to each (u_L, u_R) of a 17 x 17
     lattice on [0, 1]^2, then held (289 rollouts of 2.5 s). Every position of
-    the body samples with index >= N/2 (the distal half) in the settled part
-    (t >= 2 s) of every non-diverged rollout marks its raster cell as
+    those body samples in the settled part (t >= 2 s) of every
+    non-diverged rollout marks its raster cell as
     visited. A cell is reachable when its centre lies within ``tolerance_m``
     of a visited cell centre (Euclidean distance transform).
 
@@ -294,8 +298,8 @@ class ReachMap:
 
     @classmethod
     def build(cls, engine, workspace: Workspace = Workspace(), cell_m: float = 0.005,
-              tolerance_m: float = 0.02, batch: int = 96) -> "ReachMap":
-        """Run the probe rollouts on ``engine`` (a RolloutEngine) and rasterize the distal body."""
+              tolerance_m: float = 0.02, wrap_margin_m: float = 0.085, batch: int = 96) -> "ReachMap":
+        """Run the probe rollouts on ``engine`` (a RolloutEngine) and rasterize the graspable body."""
         (x0, x1), (z0, z1) = workspace.x_range_m, workspace.z_range_m
         kx = math.ceil((max(-x0, x1) + tolerance_m) / cell_m)
         kz0, kz1 = math.floor((z0 - tolerance_m) / cell_m), math.ceil((z1 + tolerance_m) / cell_m)
@@ -304,10 +308,14 @@ class ReachMap:
         commands = probe_commands(engine.nstep_for(PROBE_HORIZON_S), engine.timestep)
         settled = engine.nstep_for(PROBE_SETTLE_S)
         parked = ObstacleSpec(x_m=OBSTACLE_PARKED_X_M, z_m=0.0)
-        distal = (engine.n_samples + 1) // 2
+        length = engine.scene.design.length_m
+        arc = length * np.arange(1, engine.n_samples + 1) / engine.n_samples
+        graspable = np.flatnonzero((arc >= length / 3) & (arc <= length - wrap_margin_m))
+        if graspable.size == 0:
+            raise ConditionError(f"wrap_margin_m={wrap_margin_m} leaves no graspable body samples")
         for start in range(0, len(commands), batch):
             traj = engine.run(commands[start:start + batch], PROBE_OBJECT_XZ, obstacle=parked)
-            pts = traj.body[~traj.diverged][:, settled:, distal:].reshape(-1, 2)
+            pts = traj.body[~traj.diverged][:, settled:][:, :, graspable].reshape(-1, 2)
             idx = np.rint((pts - origin) / cell_m).astype(int)
             ok = np.all((idx >= 0) & (idx < visited.shape), axis=1)
             visited[idx[ok, 0], idx[ok, 1]] = True

@@ -6,28 +6,20 @@ compose conf/ and hand the resulting mappings to these functions.
 
 from __future__ import annotations
 
-from dataclasses import fields
-from typing import Any, Mapping, TypeVar
+from typing import Any, Mapping
 
+from .actuation import ParamBounds
+from .conditions import TaskCondition
+from .objectives import ObjectiveWeights
+from .optim import CMAESConfig
+from .problem import Problem
 from .robot.design import DesignError, SpiralDesign
 from .robot.mjcf import ObjectSpec, ObstacleSpec, SceneSpec, SimOptions
+from .strict import from_mapping
+from .success import GraspSuccessSpec
 
-__all__ = ["from_mapping", "scene_from_cfg"]
-
-T = TypeVar("T")
-
-
-def from_mapping(cls: type[T], values: Mapping[str, Any] | None, section: str) -> T:
-    """Build dataclass ``cls`` from ``values``; unknown keys raise an error naming ``section.key``."""
-    values = dict(values or {})
-    known = {f.name for f in fields(cls)}
-    unknown = sorted(set(values) - known)
-    if unknown:
-        raise DesignError(
-            f"unknown key(s) {[f'{section}.{k}' for k in unknown]}; {section} accepts {sorted(known)}"
-        )
-    return cls(**values)
-
+__all__ = ["from_mapping", "scene_from_cfg", "weights_from_cfg", "bounds_from_cfg", "grasp_spec_from_cfg",
+           "cmaes_from_cfg", "condition_from_cfg", "problem_from_cfg"]
 
 def scene_from_cfg(cfg: Mapping[str, Any]) -> SceneSpec:
     """SceneSpec from the ``robot``, ``object``, ``sim`` and optional ``obstacle`` sections."""
@@ -38,3 +30,44 @@ def scene_from_cfg(cfg: Mapping[str, Any]) -> SceneSpec:
         sim=from_mapping(SimOptions, cfg.get("sim"), "sim"),
         obstacle=from_mapping(ObstacleSpec, obstacle, "obstacle") if obstacle else None,
     )
+
+
+def weights_from_cfg(cfg: Mapping[str, Any]) -> ObjectiveWeights:
+    return from_mapping(ObjectiveWeights, cfg["objective"], "objective")
+
+
+def bounds_from_cfg(cfg: Mapping[str, Any]) -> ParamBounds:
+    return ParamBounds.from_dict(cfg["actuation"]["bounds"])
+
+
+def grasp_spec_from_cfg(cfg: Mapping[str, Any]) -> GraspSuccessSpec:
+    values = {k: v for k, v in cfg["success"].items() if k != "max_direction_error_deg"}
+    return from_mapping(GraspSuccessSpec, values, "success")
+
+
+def cmaes_from_cfg(cfg: Mapping[str, Any]) -> CMAESConfig:
+    opt = cfg["optimizer"]
+    if opt.get("name") != "cmaes":
+        raise DesignError(f"optimizer.name must be 'cmaes' here, got {opt.get('name')!r}")
+    return CMAESConfig(sigma0=opt["sigma0"], popsize=opt["popsize"], stall_generations=opt["stall_generations"])
+
+
+def condition_from_cfg(cfg: Mapping[str, Any], x_m: float, z_m: float) -> TaskCondition:
+    """TaskCondition of the configured task at object start (x_m, z_m)."""
+    task = cfg["task"]
+    if task["name"] == "grasp":
+        return TaskCondition.grasp(x_m, z_m)
+    if task["name"] == "throw":
+        if task.get("direction_deg") is None:
+            raise DesignError("task.direction_deg must be set for task=throw")
+        return TaskCondition.throw(x_m, z_m, task["direction_deg"], task["v_min_mps"])
+    raise DesignError(f"task.name must be 'grasp' or 'throw', got {task['name']!r}")
+
+
+def problem_from_cfg(cfg: Mapping[str, Any], engine, condition: TaskCondition) -> Problem:
+    """Problem binding ``engine`` and ``condition`` with the configured cost, box and success tests."""
+    return Problem(engine=engine, condition=condition, bounds=bounds_from_cfg(cfg),
+                   weights=weights_from_cfg(cfg), grasp_spec=grasp_spec_from_cfg(cfg),
+                   horizon_s=float(cfg["horizon_s"]),
+                   max_direction_error_deg=float(cfg["success"]["max_direction_error_deg"]),
+                   phase_width=float(cfg["actuation"]["phase_width"]))

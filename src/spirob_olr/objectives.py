@@ -46,6 +46,11 @@ class ObjectiveWeights:
     w_vel: s/m, weight of the speed term A_vel.
     delta: m/s, regularizer of A_dir's denominator.
     failure_penalty: cost of a diverged rollout or of a throw without release.
+    wrap_either_way: score the sweep's magnitude |A_wrap| in J_enc (default),
+        not its counter-clockwise value. The robot and the task are mirror
+        symmetric, but the paper's signed sweep is not: an object on the
+        right is wrapped clockwise (A_wrap < 0) and would be charged for it.
+        False restores the paper's signed term.
     Weights must be >= 0 (0 switches a term off: the ablations), delta and
     failure_penalty > 0. The values are our choice (the paper does not list them).
     """
@@ -56,9 +61,12 @@ class ObjectiveWeights:
     w_vel: float = 10.0
     delta: float = 1e-3
     failure_penalty: float = 20.0
+    wrap_either_way: bool = True
 
     def __post_init__(self):
         for f in fields(self):
+            if f.name == "wrap_either_way":
+                continue
             value = getattr(self, f.name)
             strict = f.name in ("delta", "failure_penalty")
             if not (np.isfinite(value) and (value > 0 if strict else value >= 0)):
@@ -71,7 +79,7 @@ class ObjectiveWeights:
         unknown = sorted(set(spec) - {f.name for f in fields(cls)})
         if unknown:
             raise ValueError(f"unknown ObjectiveWeights field(s): {', '.join(map(repr, unknown))}")
-        return cls(**{k: float(v) for k, v in spec.items()})
+        return cls(**{k: v if k == "wrap_either_way" else float(v) for k, v in spec.items()})
 
 
 def _at(x: np.ndarray, index) -> np.ndarray:
@@ -115,10 +123,14 @@ def a_gap(body, obj) -> np.ndarray:
 def j_enc(tip, body, obj, weights: ObjectiveWeights = ObjectiveWeights(), upto=None) -> np.ndarray:
     """Enclosure cost J_enc = -w_wrap A_wrap + w_gap A_gap, Eq. (Jenc).
 
-    Shapes as in :func:`a_wrap` / :func:`a_gap`; returns (nbatch, nstep), or
-    (nbatch,) at time index ``upto`` (int or (nbatch,) ints).
+    With ``weights.wrap_either_way`` the sweep enters as |A_wrap| (see
+    :class:`ObjectiveWeights`). Shapes as in :func:`a_wrap` / :func:`a_gap`;
+    returns (nbatch, nstep), or (nbatch,) at time index ``upto``.
     """
-    j = -weights.w_wrap * a_wrap(tip, obj) + weights.w_gap * a_gap(body, obj)
+    sweep = a_wrap(tip, obj)
+    if weights.wrap_either_way:
+        sweep = np.abs(sweep)
+    j = -weights.w_wrap * sweep + weights.w_gap * a_gap(body, obj)
     return j if upto is None else _at(j, upto)
 
 

@@ -4,6 +4,8 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 
+import itertools
+
 import cma
 import numpy as np
 
@@ -16,16 +18,22 @@ __all__ = ["CMAESConfig", "refine_cmaes"]
 @dataclass(frozen=True)
 class CMAESConfig:
     """sigma0: initial step size in unit-box coordinates (C0 = I there);
-    popsize: candidates per generation, all rolled out in one batch."""
+    popsize: candidates per generation, all rolled out in one batch;
+    stall_generations: restart from x0 (fresh seed) after this many
+    generations without improving the run's best cost by 1e-3 (0 = never)."""
 
     sigma0: float = 0.15
     popsize: int = 16
+    stall_generations: int = 0
+
 
     def __post_init__(self) -> None:
         if not 0 < self.sigma0 <= 1:
             raise ValueError(f"optimizer.sigma0 must lie in (0, 1], got {self.sigma0}")
         if int(self.popsize) != self.popsize or self.popsize < 2:
             raise ValueError(f"optimizer.popsize must be an integer >= 2, got {self.popsize}")
+        if int(self.stall_generations) != self.stall_generations or self.stall_generations < 0:
+            raise ValueError(f"optimizer.stall_generations must be an integer >= 0, got {self.stall_generations}")
 
 
 def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, config: CMAESConfig = CMAESConfig(),
@@ -35,25 +43,32 @@ def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, confi
     Exactly ``budget`` rollouts at most, x0 included (pycma's own
     ``maxfevals`` can overshoot by a population, so the wrapper counts).
     With ``stop_on_success`` it stops at the first candidate that passes
-    the success test. Deterministic for a given seed (pycma is seeded with
-    ``seed + 1`` because its seed 0 means "from the clock").
+    the success test. A run that stops (pycma's own criteria) or stalls
+    restarts from x0 with a fresh seed until the budget is spent.
+    Deterministic for a given seed (pycma is seeded with ``seed + 1``
+    because its seed 0 means "from the clock").
     """
     objective = BudgetedObjective(problem, budget, stop_on_success, desc)
     z0 = objective.to_unit(np.asarray(x0, dtype=float))
     generations = []
     try:
         objective(z0[None])
-        es = cma.CMAEvolutionStrategy(z0, config.sigma0, {
-            "popsize": int(config.popsize), "bounds": [0.0, 1.0], "seed": int(seed) + 1, "verbose": -9,
-            "maxfevals": np.inf, "tolfun": 0.0, "tolfunhist": 0.0, "tolflatfitness": 10**9,
-            "tolstagnation": 10**9, "tolx": 1e-9,
-        })
-        while not es.stop():
-            candidates = es.ask()
-            costs = objective(np.array(candidates))
-            es.tell(candidates, costs.tolist())
-            generations.append({"evaluations": objective.evaluations, "best_cost": objective.best_cost,
-                                "generation_best": float(np.min(costs)), "sigma": float(es.sigma)})
+        for restart in itertools.count():
+            es = cma.CMAEvolutionStrategy(z0, config.sigma0, {
+                "popsize": int(config.popsize), "bounds": [0.0, 1.0], "seed": int(seed) + 1 + 7919 * restart,
+                "verbose": -9, "maxfevals": np.inf, "tolfun": 0.0, "tolfunhist": 0.0,
+                "tolflatfitness": 10**9, "tolstagnation": 10**9, "tolx": 1e-9,
+            })
+            run_best, stalled = np.inf, 0
+            while not es.stop() and not (config.stall_generations and stalled >= config.stall_generations):
+                candidates = es.ask()
+                costs = objective(np.array(candidates))
+                es.tell(candidates, costs.tolist())
+                stalled = 0 if costs.min() < run_best - 1e-3 else stalled + 1
+                run_best = min(run_best, float(costs.min()))
+                generations.append({"evaluations": objective.evaluations, "best_cost": objective.best_cost,
+                                    "generation_best": float(costs.min()), "sigma": float(es.sigma),
+                                    "restart": restart})
     except BudgetExhausted:
         pass
     return objective.result(generations)

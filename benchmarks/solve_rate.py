@@ -1,0 +1,87 @@
+"""Are the tasks solvable in our physics? CMA-ES from the neutral start, no warm start.
+
+Seeded random grasp positions and positions for each throw setting of the
+paper (135 deg / 0.18 m/s, 45 deg / 0.32 m/s, 90 deg / 0.24 m/s), each solved
+within a stated budget (stop at the first success). Prints success counts,
+median evaluations to success and wall time, then re-runs every success at a
+4x smaller timestep: a success that only exists at the default timestep is
+not a success. Targets: >= 9/10 grasps and >= 4/5 throws per direction.
+
+    python benchmarks/solve_rate.py [--grasps 10] [--throws 5] [--out results.json] [overrides...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+import json
+import time
+
+import numpy as np
+
+from spirob_olr.cli import load_config
+from spirob_olr.conditions import ReachMap, Workspace, sample_conditions
+from spirob_olr.config import cmaes_from_cfg, problem_from_cfg, scene_from_cfg
+from spirob_olr.pipeline.solve import solve_condition
+from spirob_olr.sim import RolloutEngine
+
+THROW_SETTINGS = [(135.0, 0.18), (45.0, 0.32), (90.0, 0.24)]  # paper's trials 1-3
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--grasps", type=int, default=10)
+    parser.add_argument("--throws", type=int, default=5, help="positions per throw setting")
+    parser.add_argument("--grasp-budget", type=int, default=1500)
+    parser.add_argument("--throw-budget", type=int, default=1500)
+    parser.add_argument("--seed", type=int, default=2024, help="seed of the sampled positions")
+    parser.add_argument("--out", help="write per-condition results as JSON")
+    args, overrides = parser.parse_known_args()
+    cfg = load_config(overrides)
+    scene = scene_from_cfg(cfg)
+    engine = RolloutEngine(scene, nthread=cfg["parallel"]["nthread"])
+    fine_scene = dataclasses.replace(scene, sim=dataclasses.replace(scene.sim, timestep_s=scene.sim.timestep_s / 4))
+    fine = RolloutEngine(fine_scene, nthread=cfg["parallel"]["nthread"])
+    reach = ReachMap.build(engine)
+    units, radius = scene.design.units(), scene.object.radius_m
+
+    groups = [("grasp", None, None, args.grasps, args.grasp_budget)]
+    groups += [("throw", d, v, args.throws, args.throw_budget) for d, v in THROW_SETTINGS]
+    rows = []
+    for k, (task, direction, v_min, count, budget) in enumerate(groups):
+        conditions = sample_conditions(count, args.seed + k, Workspace(), reach, units, radius, task=task,
+                                       direction_deg=direction, v_min_mps=v_min)
+        for cond in conditions:
+            problem = problem_from_cfg(cfg, engine, cond)
+            solved = solve_condition(problem, cmaes_from_cfg(cfg), budget, cfg["seed"], stop_on_success=True)
+            res = solved.refine
+            fine_ok = None
+            if res.success:
+                fine_ok = bool(problem_from_cfg(cfg, fine, cond).evaluate(res.success_x[None]).success[0])
+            label = task if task == "grasp" else f"throw {direction:.0f}/{v_min}"
+            rows.append({"setting": label, "condition_id": cond.condition_id, "x_m": cond.object_x_m,
+                         "z_m": cond.object_z_m, "success": res.success, "evals_to_success": res.evals_to_success,
+                         "evaluations": res.evaluations, "wall_time_s": solved.wall_time_s,
+                         "fine_timestep_success": fine_ok, "best_cost": res.best_cost})
+            r = rows[-1]
+            print(f"{label:16s} ({r['x_m']:+.3f}, {r['z_m']:+.3f})  success={r['success']!s:5}  "
+                  f"evals={r['evals_to_success'] or '-':>5}  {r['wall_time_s']:6.1f} s  "
+                  f"fine-dt={'-' if fine_ok is None else fine_ok}", flush=True)
+
+    print(f"\nbudgets: grasp {args.grasp_budget}, throw {args.throw_budget} rollouts; "
+          f"timestep {scene.sim.timestep_s * 1e3:.1f} ms (re-check at {fine_scene.sim.timestep_s * 1e3:.2f} ms)")
+    print(f"{'setting':16s} {'success':>8s} {'median evals':>13s} {'median wall s':>14s} {'still at dt/4':>14s}")
+    for label in dict.fromkeys(r["setting"] for r in rows):
+        grp = [r for r in rows if r["setting"] == label]
+        wins = [r for r in grp if r["success"]]
+        med = np.median([r["evals_to_success"] for r in wins]) if wins else float("nan")
+        wall = np.median([r["wall_time_s"] for r in grp])
+        still = sum(bool(r["fine_timestep_success"]) for r in wins)
+        print(f"{label:16s} {len(wins):>4d}/{len(grp):<3d} {med:13.0f} {wall:14.1f} {still:>9d}/{len(wins)}")
+    if args.out:
+        with open(args.out, "w") as f:
+            json.dump({"rows": rows, "overrides": overrides, "time": time.strftime("%Y-%m-%d %H:%M")}, f, indent=2)
+
+
+if __name__ == "__main__":
+    main()

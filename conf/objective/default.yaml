@@ -1,0 +1,8 @@
+# Outcome-cost weights, fixed across experiments (our values; the paper gives none).
+w_wrap: 1.0            # 1/rad, tip sweep A_wrap
+w_gap: 20.0            # 1/m, mean body-object distance A_gap
+w_dir: 5.0             # release direction term A_dir
+w_vel: 10.0            # s/m, release speed term A_vel
+delta: 0.001           # m/s, A_dir regularizer
+failure_penalty: 20.0  # no release, or a diverged rollout
+wrap_either_way: true  # |A_wrap| (mirror-symmetric); false = the paper's counter-clockwise sweep

@@ -1,0 +1,9 @@
+# Success tests (see spirob_olr.success). Grasp: enclosure + retention pushes.
+near_distance_m: 0.045
+min_coverage_deg: 240.0
+min_units_in_contact: 3
+push_force_n: 0.1              # 1.7 x the object's table friction
+push_directions: 8
+push_duration_s: 0.5
+max_push_displacement_m: 0.015
+max_direction_error_deg: 5.0   # throw: the paper's threshold

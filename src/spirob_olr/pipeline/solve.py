@@ -1,0 +1,83 @@
+"""Solve one task condition with CMA-ES and write what a user needs to run it."""
+
+from __future__ import annotations
+
+import json
+import time
+from dataclasses import dataclass
+from pathlib import Path
+from typing import Optional
+
+import matplotlib.pyplot as plt
+import numpy as np
+
+from ..actuation import neutral_p, tendon_commands
+from ..optim import CMAESConfig, RefineResult, refine_cmaes
+from ..problem import Problem
+from ..viz import plot_rollout
+
+__all__ = ["SolveResult", "solve_condition", "write_solution", "commands_at_rate"]
+
+
+@dataclass
+class SolveResult:
+    refine: RefineResult
+    wall_time_s: float
+
+    @property
+    def solution(self) -> np.ndarray:
+        """The parameter vector to execute: the first success if any, else the lowest cost."""
+        return self.refine.success_x if self.refine.success_x is not None else self.refine.best_x
+
+
+def solve_condition(problem: Problem, config: CMAESConfig, budget: int, seed: int, stop_on_success: bool = True,
+                    x0: Optional[np.ndarray] = None) -> SolveResult:
+    """CMA-ES from ``x0`` (default: the neutral start) within ``budget`` rollouts."""
+    start = time.perf_counter()
+    res = refine_cmaes(problem, neutral_p() if x0 is None else x0, budget, seed, config, stop_on_success,
+                       desc=problem.condition.condition_id)
+    return SolveResult(res, time.perf_counter() - start)
+
+
+def commands_at_rate(problem: Problem, params: np.ndarray, rate_hz: float = 100.0) -> tuple[np.ndarray, np.ndarray]:
+    """(times (n,) s, commands (n, 2)) of ``params`` sampled at ``rate_hz`` over the horizon, ends included."""
+    times = np.arange(int(round(problem.horizon_s * rate_hz)) + 1) / rate_hz
+    return times, tendon_commands(params[None], times, problem.horizon_s, problem.phase_width)[0]
+
+
+def write_solution(problem: Problem, result: SolveResult, out: Path) -> dict:
+    """Write solution.json (p, outcome, metrics), commands_100hz.csv and solve.png into ``out``."""
+    out = Path(out)
+    out.mkdir(parents=True, exist_ok=True)
+    p = result.solution
+    traj = problem.rollout(p[None])
+    ev = problem.score(traj)
+    res = result.refine
+    summary = {
+        "condition": problem.condition.to_dict(),
+        "condition_id": problem.condition.condition_id,
+        "p": p.tolist(),
+        "cost": float(ev.cost[0]),
+        "best_cost": res.best_cost,
+        "success": bool(ev.success[0]),
+        "evaluations": res.evaluations,
+        "evals_to_success": res.evals_to_success,
+        "start_cost": res.start_cost,
+        "wall_time_s": result.wall_time_s,
+        "release_speed_mps": float(ev.release_speed_mps[0]),
+        "direction_error_deg": float(ev.direction_error_deg[0]),
+        "diverged": bool(ev.diverged[0]),
+    }
+    (out / "solution.json").write_text(json.dumps(summary, indent=2) + "\n")
+    times, u = commands_at_rate(problem, p)
+    np.savetxt(out / "commands_100hz.csv", np.column_stack([times, u]), delimiter=",",
+               header="t_s,u_L,u_R", comments="", fmt="%.6f")
+    c = problem.condition
+    label = "grasp" if not c.is_throw else f"throw {c.direction_deg:.0f} deg, v_min {c.v_min_mps} m/s"
+    fig = plot_rollout(traj, 0, problem.engine.scene.object.radius_m,
+                       title=f"{label} at ({c.object_x_m:.3f}, {c.object_z_m:.3f}) m: "
+                             f"{'success' if summary['success'] else 'failure'}",
+                       release_index=int(ev.release_index[0]) if c.is_throw else None)
+    fig.savefig(out / "solve.png", dpi=110)
+    plt.close(fig)
+    return summary

@@ -1,0 +1,72 @@
+"""The Problem seam on the real engine, and the `spirob-olr solve` command."""
+
+import json
+
+import numpy as np
+import pytest
+
+from spirob_olr.actuation import DEFAULT_BOUNDS, PARAM_LAYOUT, neutral_p, tendon_commands
+from spirob_olr.cli import main
+from spirob_olr.conditions import TaskCondition
+from spirob_olr.pipeline.physics import PROBE_OBJECT
+from spirob_olr.problem import Problem
+from spirob_olr.robot import SceneSpec, SimOptions, SpiralDesign
+from spirob_olr.sim import RolloutEngine
+
+
+@pytest.fixture(scope="module")
+def engine():
+    return RolloutEngine(SceneSpec(), nthread=2)
+
+
+def left_curl_p():
+    """p whose commands are the constant (u_L, u_R) = (1, 0): b0 = 1/2, kappa g s = 1/2."""
+    p = neutral_p()
+    p[PARAM_LAYOUT["s0"]] = 0.5
+    p[PARAM_LAYOUT["a"]] = 1.0
+    return p
+
+
+def test_grasp_problem_scores_a_curl_better_than_a_straight_body(engine):
+    problem = Problem(engine, TaskCondition.grasp(*PROBE_OBJECT), DEFAULT_BOUNDS)
+    params = np.stack([neutral_p(), left_curl_p()])
+    u = problem.commands(params)
+    np.testing.assert_allclose(u, tendon_commands(params, problem.times, 3.5))
+    np.testing.assert_allclose(u[1], np.tile([1.0, 0.0], (len(problem.times), 1)), atol=1e-12)
+    ev = problem.evaluate(params)
+    assert len(ev) == 2 and np.isfinite(ev.cost).all() and not ev.diverged.any()
+    assert ev.cost[1] < ev.cost[0] - 5.0  # wrapped (several rad of sweep) vs. straight
+    assert not ev.success[0]  # a straight body holds nothing
+    assert np.isnan(ev.release_speed_mps).all()
+
+
+def test_throw_problem_without_contact_gets_the_penalty(engine):
+    problem = Problem(engine, TaskCondition.throw(0.15, 0.30, 90.0, 0.24), DEFAULT_BOUNDS)
+    ev = problem.evaluate(neutral_p()[None])
+    assert ev.cost[0] == problem.weights.failure_penalty
+    assert not ev.success[0] and ev.release_index[0] == -1
+
+
+def test_a_diverged_rollout_is_scored_as_a_failure(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    design = SpiralDesign(tendon_kp_n_per_m=1e9, tendon_kv_ns_per_m=0.0, tendon_max_force_n=1e9,
+                          armature_tip_kgm2=0.0)
+    bad = RolloutEngine(SceneSpec(design=design, sim=SimOptions(timestep_s=0.01, integrator="Euler")))
+    for cond in [TaskCondition.grasp(*PROBE_OBJECT), TaskCondition.throw(*PROBE_OBJECT, 90.0, 0.2)]:
+        problem = Problem(bad, cond, DEFAULT_BOUNDS)
+        ev = problem.evaluate(left_curl_p()[None])
+        assert ev.diverged[0] and not ev.success[0]
+        assert ev.cost[0] == problem.weights.failure_penalty
+
+
+def test_solve_command_writes_solution_commands_and_figure(tmp_path):
+    out = tmp_path / "solve"
+    main(["solve", "--out", str(out), "object.x=-0.04", "object.z=0.40", "budget=33", "parallel.nthread=2"])
+    summary = json.loads((out / "solution.json").read_text())
+    assert summary["condition"]["object_x_m"] == -0.04 and summary["evaluations"] <= 33
+    assert len(summary["p"]) == 24
+    table = np.loadtxt(out / "commands_100hz.csv", delimiter=",", skiprows=1)
+    assert table.shape == (351, 3)  # 0 .. 3.5 s at 100 Hz
+    np.testing.assert_allclose(np.diff(table[:, 0]), 0.01)
+    assert ((table[:, 1:] >= 0) & (table[:, 1:] <= 1)).all()
+    assert (out / "solve.png").stat().st_size > 10_000
