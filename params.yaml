@@ -94,11 +94,45 @@ optimizer:
   stall_generations: 15
   budget: 1500
   stop_on_success: true
+model:
+  hidden_sizes:
+  - 128
+  - 128
+  activation: silu
+  learning_rate: 0.003
+  weight_decay: 0.0001
+  max_epochs: 400
+  batch_size: 32
+  val_fraction: 0.15
+  seed: 0
+profile:
+  name: quick
+  grasp:
+    n_train: 24
+    n_test: 40
+    train_seed: 1
+    test_seed: 2
+  expert_budget: 1000
+  expert_stop_on_success: false
+  refine_budget: 1000
+tracking:
+  store: mlflow.db
+  experiment: spirob-olr
+parallel:
+  backend: loky
+  n_jobs: 1
+  nthread: 2
+  scheduler_address: null
 seed: 0
 horizon_s: 3.5
-parallel:
-  nthread: 2
 solve:
   x_m: -0.04
   z_m: 0.4
   out: outputs/solve
+workspace:
+  x_range_m:
+  - -0.228
+  - 0.227
+  z_range_m:
+  - -0.1
+  - 0.45

@@ -10,13 +10,18 @@ defaults:
   - success: default
   - actuation: default
   - optimizer: cmaes
+  - model: mlp
+  - profile: quick
+  - tracking: mlflow
+  - parallel: local
   - _self_
 
 seed: 0
 horizon_s: 3.5
-parallel:
-  nthread: 2          # MuJoCo rollout threads per process
 solve:                # `spirob-olr solve`: one condition (aliases object.x, object.z)
   x_m: -0.04
   z_m: 0.40
   out: outputs/solve
+workspace:            # robot-centred box of object start positions (the paper's)
+  x_range_m: [-0.228, 0.227]
+  z_range_m: [-0.100, 0.450]

@@ -1,22 +1,64 @@
-"""Shared helpers of the thin DVC stage scripts: read params.yaml, write JSON."""
+"""Shared helpers of the thin DVC stage scripts: validated params, paths, JSON."""
 
 from __future__ import annotations
 
+import contextlib
 import json
 from pathlib import Path
 from typing import Any
 
 import yaml
 
+from spirob_olr.conditions import TaskCondition
+from spirob_olr.pipeline.checks import check_config
+from spirob_olr.tracking import configure, log_outputs, start_stage_run, tracking_uri
+
 ROOT = Path(__file__).resolve().parents[1]
 
 
 def load_params(path: Path = ROOT / "params.yaml") -> dict[str, Any]:
+    """params.yaml, type-checked and validated before any work starts."""
     with open(path) as f:
-        return yaml.safe_load(f)
+        return check_config(yaml.safe_load(f))
 
 
 def write_json(path: Path, data: Any) -> None:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+
+
+def read_json(path: Path) -> Any:
+    return json.loads(Path(path).read_text())
+
+
+def read_conditions(path: Path) -> list[TaskCondition]:
+    """A condition set written by the sample_conditions stage."""
+    return [TaskCondition.from_dict(d) for d in read_json(path)]
+
+
+@contextlib.contextmanager
+def stage_run(cfg: dict, stage: str, sections: tuple[str, ...]):
+    """An MLflow run for this stage in the configured SQLite store, with the named config sections as params."""
+    configure(tracking_uri(ROOT / cfg["tracking"]["store"]), cfg["tracking"]["experiment"])
+    params = {name: cfg[name] for name in sections}
+    with start_stage_run(stage, params, tags={"profile": cfg["profile"]["name"]}) as run:
+        yield run
+
+
+def log_metrics(metrics: dict, step: int | None = None) -> None:
+    """Log the numeric entries of ``metrics`` (None and strings are skipped)."""
+    log_outputs({k: float(v) for k, v in metrics.items() if isinstance(v, (int, float)) and v is not None},
+                step=step)
+
+
+def log_condition_run(record: dict) -> None:
+    """A nested MLflow run per finished condition."""
+    import mlflow
+
+    with mlflow.start_run(run_name=record["condition_id"], nested=True):
+        mlflow.log_params({f"xi.{i}": v for i, v in enumerate(record["xi"])})
+        log_metrics({"success": record["success"], "evaluations": record["evaluations"],
+                     "evals_to_success": record["evals_to_success"], "best_cost": record["best_cost"],
+                     "start_cost": record["start_cost"], "start_success": record["start_success"],
+                     "wall_time_s": record["wall_time_s"]})

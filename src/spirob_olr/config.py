@@ -9,7 +9,7 @@ from __future__ import annotations
 from typing import Any, Mapping
 
 from .actuation import ParamBounds
-from .conditions import TaskCondition
+from .conditions import TaskCondition, Workspace
 from .objectives import ObjectiveWeights
 from .optim import CMAESConfig
 from .problem import Problem
@@ -19,7 +19,7 @@ from .strict import from_mapping
 from .success import GraspSuccessSpec
 
 __all__ = ["from_mapping", "scene_from_cfg", "weights_from_cfg", "bounds_from_cfg", "grasp_spec_from_cfg",
-           "cmaes_from_cfg", "condition_from_cfg", "problem_from_cfg"]
+           "cmaes_from_cfg", "condition_from_cfg", "problem_from_cfg", "workspace_from_cfg"]
 
 def scene_from_cfg(cfg: Mapping[str, Any]) -> SceneSpec:
     """SceneSpec from the ``robot``, ``object``, ``sim`` and optional ``obstacle`` sections."""
@@ -71,3 +71,8 @@ def problem_from_cfg(cfg: Mapping[str, Any], engine, condition: TaskCondition) -
                    horizon_s=float(cfg["horizon_s"]),
                    max_direction_error_deg=float(cfg["success"]["max_direction_error_deg"]),
                    phase_width=float(cfg["actuation"]["phase_width"]))
+
+
+def workspace_from_cfg(cfg: Mapping[str, Any]) -> Workspace:
+    ws = cfg.get("workspace") or {}
+    return from_mapping(Workspace, {k: tuple(v) for k, v in ws.items()}, "workspace")

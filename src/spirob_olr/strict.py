@@ -21,4 +21,8 @@ def from_mapping(cls: type[T], values: Mapping[str, Any] | None, section: str) -
         raise DesignError(
             f"unknown key(s) {[f'{section}.{k}' for k in unknown]}; {section} accepts {sorted(known)}"
         )
-    return cls(**values)
+    try:
+        return cls(**values)
+    except ValueError as err:
+        message = str(err)
+        raise DesignError(message if message.startswith(f"{section}") else f"{section}.{message}") from None

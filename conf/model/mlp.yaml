@@ -1,0 +1,9 @@
+# Warm-start MLP xi (6) -> p (24) (the paper gives no architecture: our choice).
+hidden_sizes: [128, 128]
+activation: silu
+learning_rate: 0.003
+weight_decay: 0.0001
+max_epochs: 400
+batch_size: 32
+val_fraction: 0.15
+seed: 0

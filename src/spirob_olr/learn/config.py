@@ -1,0 +1,64 @@
+"""Hyperparameters of the warm-start predictor (the paper gives no architecture: all our choices)."""
+
+from __future__ import annotations
+
+import math
+from collections.abc import Iterable
+from dataclasses import dataclass
+from numbers import Real
+
+__all__ = ["WarmStartConfig", "ACTIVATIONS"]
+
+ACTIVATIONS = ("silu", "relu", "tanh")
+_MAX_SEED = 2**32 - 1  # numpy's and Lightning's seed range
+
+
+def _is_int(value, minimum: int, maximum: float = math.inf) -> bool:
+    return (isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value)
+            and float(value).is_integer() and minimum <= value <= maximum)
+
+
+def _is_real(value) -> bool:
+    return isinstance(value, Real) and not isinstance(value, bool) and math.isfinite(value)
+
+
+@dataclass(frozen=True)
+class WarmStartConfig:
+    """MLP f_theta: xi (6,) -> hidden layers -> sigmoid -> p in unit-box coordinates (24,).
+
+    hidden_sizes: widths of the hidden layers (a list is accepted, stored as a tuple).
+    activation: one of ``ACTIVATIONS``.
+    learning_rate, weight_decay: AdamW; the rate decays along a cosine over max_epochs.
+    batch_size: minibatch size (capped at the training-set size).
+    val_fraction: share of the pairs held out for validation, in (0, 1).
+    seed: seeds the train/val split, the initialization and the shuffling.
+    """
+
+    hidden_sizes: tuple[int, ...] = (128, 128)
+    activation: str = "silu"
+    learning_rate: float = 3e-3
+    weight_decay: float = 1e-4
+    max_epochs: int = 400
+    batch_size: int = 32
+    val_fraction: float = 0.15
+    seed: int = 0
+
+    def __post_init__(self) -> None:
+        sizes = self.hidden_sizes
+        sizes = tuple(sizes) if isinstance(sizes, Iterable) and not isinstance(sizes, (str, bytes)) else ()
+        if not sizes or not all(_is_int(h, 1) for h in sizes):
+            raise ValueError(f"warmstart.hidden_sizes must be a non-empty sequence of integers >= 1, "
+                             f"got {self.hidden_sizes!r}")
+        object.__setattr__(self, "hidden_sizes", tuple(int(h) for h in sizes))
+        if self.activation not in ACTIVATIONS:
+            raise ValueError(f"warmstart.activation must be one of {ACTIVATIONS}, got {self.activation!r}")
+        if not (_is_real(self.learning_rate) and self.learning_rate > 0):
+            raise ValueError(f"warmstart.learning_rate must be a finite number > 0, got {self.learning_rate!r}")
+        if not (_is_real(self.weight_decay) and self.weight_decay >= 0):
+            raise ValueError(f"warmstart.weight_decay must be a finite number >= 0, got {self.weight_decay!r}")
+        for name, lo, hi in (("max_epochs", 1, math.inf), ("batch_size", 1, math.inf), ("seed", 0, _MAX_SEED)):
+            if not _is_int(getattr(self, name), lo, hi):
+                raise ValueError(f"warmstart.{name} must be an integer in [{lo}, {hi}], got {getattr(self, name)!r}")
+            object.__setattr__(self, name, int(getattr(self, name)))
+        if not (_is_real(self.val_fraction) and 0 < self.val_fraction < 1):
+            raise ValueError(f"warmstart.val_fraction must lie in (0, 1), got {self.val_fraction!r}")

@@ -1,0 +1,109 @@
+"""Supervised regression of the warm-start predictor on expert pairs, optionally tracked in MLflow."""
+
+from __future__ import annotations
+
+import math
+import os
+import sys
+import time
+import warnings
+from dataclasses import asdict, dataclass
+from pathlib import Path
+
+import lightning as L
+import numpy as np
+import torch
+from lightning.pytorch.loggers import MLFlowLogger
+
+from ..actuation import PARAM_LAYOUT, ParamBounds
+from .config import WarmStartConfig
+from .data import WarmStartDataModule
+from .model import WarmStartModel
+
+__all__ = ["TrainResult", "train_warmstart", "unit_box_errors"]
+
+DEFAULT_EXPERIMENT = "warmstart"
+
+
+@dataclass(frozen=True)
+class TrainResult:
+    """model: the trained predictor (eval mode); metrics: see :func:`train_warmstart`; train_time_s: fit wall time."""
+
+    model: WarmStartModel
+    metrics: dict[str, float]
+    train_time_s: float
+
+
+class _CallerRunLogger(MLFlowLogger):
+    """Logs into a run the caller opened and will close: leaves its status alone at the end of fit."""
+
+    def finalize(self, status: str = "success") -> None:
+        pass
+
+
+def _mean(a: np.ndarray) -> float:
+    return float(a.mean()) if a.size else math.nan
+
+
+def unit_box_errors(model: WarmStartModel, xi: np.ndarray, z: np.ndarray, prefix: str) -> dict[str, float]:
+    """Errors on xi (n, 6) against unit-box targets z (n, 24): ``<prefix>_loss`` (MSE),
+    ``<prefix>_mae`` (all 24 components) and ``<prefix>_mae_<name>`` per PARAM_LAYOUT group; NaN for n = 0."""
+    err = model.predict_unit(xi) - z
+    out = {f"{prefix}_loss": _mean(err**2), f"{prefix}_mae": _mean(np.abs(err))}
+    out.update({f"{prefix}_mae_{name}": _mean(np.abs(err[:, sl])) for name, sl in PARAM_LAYOUT.items()})
+    return out
+
+
+def train_warmstart(xi, p, bounds: ParamBounds, config: WarmStartConfig, work_dir: str | Path,
+                    mlflow_tracking_uri: str | None = None, mlflow_experiment: str | None = None,
+                    mlflow_run_id: str | None = None) -> TrainResult:
+    """Fit f_theta on raw expert pairs xi (M, 6), p (M, 24) inside ``bounds``; deterministic for a config.seed.
+
+    Returned (and, with a tracking URI, logged) metrics, losses and MAEs in unit-box units:
+    train_loss, val_loss, val_mae, val_mae_<name> for every PARAM_LAYOUT name (computed with the
+    final weights; the val ones are NaN when M = 1 leaves no validation pair), n_train, n_val,
+    train_time_s. Per-epoch train_loss/val_loss curves are logged too.
+
+    MLflow: with ``mlflow_run_id`` the metrics go into that existing run, which stays open;
+    otherwise a new run is made in ``mlflow_experiment`` (default 'warmstart') with the config
+    as params. Lightning writes nothing but its logs under ``work_dir``.
+    """
+    data = WarmStartDataModule(xi, p, bounds, config.val_fraction, config.batch_size, config.seed)
+    logger = False
+    if mlflow_tracking_uri is not None:
+        from .. import tracking
+
+        if mlflow_run_id is None:
+            experiment = mlflow_experiment or DEFAULT_EXPERIMENT
+            tracking.configure(mlflow_tracking_uri, experiment)
+            logger = MLFlowLogger(experiment_name=experiment, tracking_uri=mlflow_tracking_uri)
+            logger.log_hyperparams(tracking.flatten_params({"warmstart": asdict(config)}))
+        else:
+            tracking.disable_telemetry()
+            logger = _CallerRunLogger(tracking_uri=mlflow_tracking_uri, run_id=mlflow_run_id)
+    threads = torch.get_num_threads()
+    torch.set_num_threads(1)  # bit-identical reductions; a small MLP gains nothing from threads
+    try:
+        L.seed_everything(config.seed, workers=True, verbose=False)
+        model = WarmStartModel(config, data.normalization)
+        model.set_output_bias(data.z[data.train_idx].mean(axis=0))
+        trainer = L.Trainer(
+            max_epochs=config.max_epochs, deterministic=True, accelerator="cpu", devices=1,
+            enable_progress_bar=sys.stderr.isatty() and not os.environ.get("CI"), enable_model_summary=False,
+            log_every_n_steps=1, default_root_dir=str(work_dir), enable_checkpointing=False, logger=logger,
+            num_sanity_val_steps=0, limit_val_batches=None if len(data.val_idx) else 0)
+        with warnings.catch_warnings():
+            warnings.filterwarnings("ignore", message=".*does not have many workers.*")  # in-memory tensors
+            start = time.perf_counter()
+            trainer.fit(model, datamodule=data)
+            train_time_s = time.perf_counter() - start
+    finally:
+        torch.set_num_threads(threads)
+    model.eval()
+    tr, va = data.train_idx, data.val_idx
+    metrics = {"train_loss": unit_box_errors(model, data.xi[tr], data.z[tr], "train")["train_loss"],
+               **unit_box_errors(model, data.xi[va], data.z[va], "val"),
+               "n_train": len(tr), "n_val": len(va), "train_time_s": train_time_s}
+    if logger:
+        logger.log_metrics(metrics, step=trainer.global_step)
+    return TrainResult(model, metrics, train_time_s)

@@ -1,0 +1,46 @@
+"""Fail before any work starts: every config value checked, the offending key named."""
+
+from __future__ import annotations
+
+import math
+from typing import Any, Mapping
+
+from ..config import (bounds_from_cfg, cmaes_from_cfg, grasp_spec_from_cfg, scene_from_cfg, weights_from_cfg,
+                      workspace_from_cfg)
+from ..schema import ConfigError, validate_config
+
+__all__ = ["check_config", "KNOWN_OPTIMIZERS"]
+
+KNOWN_OPTIMIZERS = ("cmaes",)
+
+
+def check_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
+    """Type-check ``cfg`` and validate every value; returns the validated plain dict."""
+    cfg = validate_config(cfg)
+    if cfg["optimizer"]["name"] not in KNOWN_OPTIMIZERS:
+        raise ConfigError(f"optimizer.name: unknown optimizer {cfg['optimizer']['name']!r}; "
+                          f"known: {list(KNOWN_OPTIMIZERS)}")
+    profile = cfg["profile"]
+    for key in ("expert_budget", "refine_budget"):
+        if profile[key] < 1:
+            raise ConfigError(f"profile.{key} must be a positive number of rollouts, got {profile[key]}")
+    if cfg["optimizer"]["budget"] < 1:
+        raise ConfigError(f"optimizer.budget must be a positive number of rollouts, got {cfg['optimizer']['budget']}")
+    for key in ("n_train", "n_test"):
+        if profile["grasp"][key] < 1:
+            raise ConfigError(f"profile.grasp.{key} must be >= 1 (an empty condition set), got "
+                              f"{profile['grasp'][key]}")
+    if cfg["parallel"]["nthread"] < 1 or cfg["parallel"]["n_jobs"] == 0:
+        raise ConfigError(f"parallel.nthread must be >= 1 and parallel.n_jobs != 0, got {cfg['parallel']}")
+    if cfg["horizon_s"] <= 0:
+        raise ConfigError(f"horizon_s must be positive, got {cfg['horizon_s']}")
+    scene = scene_from_cfg(cfg)  # each constructor names its bad value
+    weights_from_cfg(cfg), bounds_from_cfg(cfg), grasp_spec_from_cfg(cfg), cmaes_from_cfg(cfg)
+    ws = workspace_from_cfg(cfg)
+    # the nearest point of the box must be within the robot's length of the base
+    (x0, x1), (z0, z1) = ws.x_range_m, ws.z_range_m
+    nearest = math.hypot(min(max(0.0, x0), x1), min(max(0.0, z0), z1))
+    if nearest > scene.design.length_m:
+        raise ConfigError(f"workspace: the box {ws.x_range_m} x {ws.z_range_m} m lies outside the robot's reach "
+                          f"({scene.design.length_m} m from the base)")
+    return cfg

@@ -1,0 +1,46 @@
+"""Expert generation (paper Sec. III-B, dataset D): CMA-ES on every training condition."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Callable, Mapping, Optional, Sequence
+
+import numpy as np
+
+from ..conditions import TaskCondition
+from .jobs import cmaes_job, condition_seed
+from .parallel import run_conditions
+
+__all__ = ["generate_experts", "expert_dataset", "summarize"]
+
+
+def generate_experts(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition], out_dir: Path,
+                     set_index: int = 0, on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
+    """Run (or resume) CMA-ES from the neutral start on every condition; one JSON per condition in ``out_dir``."""
+    prof = cfg["profile"]
+    items = [(c.condition_id, {"cfg": dict(cfg), "condition": c.to_dict(), "budget": prof["expert_budget"],
+                               "seed": condition_seed(cfg["seed"], set_index, i),
+                               "stop_on_success": prof["expert_stop_on_success"]})
+             for i, c in enumerate(conditions)]
+    key = {k: cfg[k] for k in ("robot", "object", "sim", "objective", "success", "actuation", "optimizer",
+                               "horizon_s")}
+    return run_conditions(cmaes_job, items, out_dir, cfg["parallel"], key, on_record, desc="experts")
+
+
+def expert_dataset(records: Sequence[dict]) -> tuple[np.ndarray, np.ndarray]:
+    """(xi (M, 6), p (M, 24)) of the expert records: the paper's D = {(xi_i, p_i^CMA)}."""
+    return np.array([r["xi"] for r in records]), np.array([r["p"] for r in records])
+
+
+def summarize(records: Sequence[dict]) -> dict[str, float]:
+    """Deterministic summary (no wall times): success rate and evaluation statistics."""
+    wins = [r["evals_to_success"] for r in records if r["success"]]
+    return {
+        "n": len(records),
+        "successes": len(wins),
+        "success_rate": len(wins) / max(1, len(records)),
+        "median_evals_to_success": float(np.median(wins)) if wins else None,
+        "p90_evals_to_success": float(np.percentile(wins, 90)) if wins else None,
+        "mean_best_cost": float(np.mean([r["best_cost"] for r in records])),
+        "total_evaluations": int(sum(r["evaluations"] for r in records)),
+    }

@@ -1,0 +1,66 @@
+"""The per-condition jobs of the pipeline: a CMA-ES expert, and the NN-warm-started refinement.
+
+Each job is a plain function of plain values (picklable for joblib and
+dask) that builds its engine once per worker process and returns a
+JSON-friendly record.
+"""
+
+from __future__ import annotations
+
+import time
+from typing import Any, Mapping, Optional, Sequence
+
+import numpy as np
+
+from ..actuation import neutral_p
+from ..conditions import TaskCondition
+from ..config import cmaes_from_cfg, problem_from_cfg, scene_from_cfg
+from ..optim import refine_cmaes
+from .parallel import cached_engine
+
+__all__ = ["cmaes_job", "condition_seed"]
+
+
+def condition_seed(base_seed: int, set_index: int, index: int) -> int:
+    """Optimizer seed of condition ``index`` of condition set ``set_index`` (distinct, reproducible)."""
+    return int(base_seed) * 1_000_003 + 10_007 * int(set_index) + int(index)
+
+
+def cmaes_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, stop_on_success: bool,
+              x0: Optional[Sequence[float]] = None, cost_overrides: Optional[Mapping[str, Any]] = None) -> dict:
+    """CMA-ES on one condition from ``x0`` (default: the neutral start); returns its record.
+
+    ``cost_overrides`` replace objective weights (the ablations). The record
+    holds the condition, the best and the first successful p, the start
+    point's outcome (for a warm start: the NN prediction executed directly),
+    evaluations, evaluations to first success and wall time.
+    """
+    if cost_overrides:
+        cfg = {**cfg, "objective": {**cfg["objective"], **cost_overrides}}
+    cond = TaskCondition.from_dict(condition)
+    engine = cached_engine(scene_from_cfg(cfg), int(cfg["parallel"]["nthread"]))
+    problem = problem_from_cfg(cfg, engine, cond)
+    start = time.perf_counter()
+    x_start = neutral_p() if x0 is None else np.asarray(x0, dtype=float)
+    res = refine_cmaes(problem, x_start, int(budget), int(seed), cmaes_from_cfg(cfg), stop_on_success,
+                       desc=cond.condition_id)
+    wall = time.perf_counter() - start
+    solution = res.success_x if res.success_x is not None else res.best_x
+    return {
+        "condition_id": cond.condition_id,
+        "condition": cond.to_dict(),
+        "xi": cond.xi.tolist(),
+        "p": solution.tolist(),
+        "best_p": res.best_x.tolist(),
+        "best_cost": res.best_cost,
+        "success": res.success,
+        "evaluations": res.evaluations,
+        "evals_to_success": res.evals_to_success,
+        "start_p": x_start.tolist(),
+        "start_cost": res.start_cost,
+        "start_success": res.start_success,
+        "best_outcome": res.best_outcome,
+        "wall_time_s": wall,
+        "budget": int(budget),
+        "seed": int(seed),
+    }

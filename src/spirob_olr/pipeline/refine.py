@@ -1,0 +1,62 @@
+"""Refinement evaluation (paper Eq. nn_init): CMA-ES from m0 = p_hat, C0 = I on unseen conditions."""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Callable, Mapping, Optional, Sequence
+
+import numpy as np
+
+from ..conditions import TaskCondition
+from .jobs import cmaes_job, condition_seed
+from .parallel import run_conditions
+
+__all__ = ["refine_conditions", "refine_summary", "timing_summary"]
+
+
+def refine_conditions(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition], starts: np.ndarray,
+                      out_dir: Path, set_index: int = 1, stop_on_success: bool = True,
+                      cost_overrides: Optional[Mapping[str, Any]] = None,
+                      on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
+    """Refine every condition from its start ``starts[i]`` ((n, 24) raw p; the NN prediction), resumable.
+
+    The start is evaluation 1 of each run, so a record's ``start_success``
+    is the NN prediction executed directly, without refinement.
+    """
+    items = [(c.condition_id, {"cfg": dict(cfg), "condition": c.to_dict(), "budget": cfg["profile"]["refine_budget"],
+                               "seed": condition_seed(cfg["seed"], set_index, i), "stop_on_success": stop_on_success,
+                               "x0": np.asarray(starts[i], dtype=float).tolist(),
+                               "cost_overrides": dict(cost_overrides or {})})
+             for i, c in enumerate(conditions)]
+    key = {k: cfg[k] for k in ("robot", "object", "sim", "objective", "success", "actuation", "optimizer",
+                               "horizon_s")}
+    return run_conditions(cmaes_job, items, out_dir, cfg["parallel"], key, on_record, desc="refine")
+
+
+def refine_summary(records: Sequence[dict]) -> dict[str, Any]:
+    """Deterministic metrics: refined success, evaluations to success, and the NN prediction alone."""
+    n = len(records)
+    wins = np.array([r["evals_to_success"] for r in records if r["success"]], dtype=float)
+    direct = np.array([r["start_success"] for r in records], dtype=bool)
+    return {
+        "n": n,
+        "successes": int(len(wins)),
+        "success_rate": len(wins) / max(1, n),
+        "median_evals_to_success": float(np.median(wins)) if len(wins) else None,
+        "p90_evals_to_success": float(np.percentile(wins, 90)) if len(wins) else None,
+        "nn_direct_successes": int(direct.sum()),
+        "nn_direct_success_rate": float(direct.mean()) if n else 0.0,
+        "nn_direct_mean_cost": float(np.mean([r["start_cost"] for r in records])),
+        "refined_mean_best_cost": float(np.mean([r["best_cost"] for r in records])),
+    }
+
+
+def timing_summary(records: Sequence[dict]) -> dict[str, float]:
+    """Wall-clock figures (not deterministic, kept apart from the metrics)."""
+    walls = np.array([r["wall_time_s"] for r in records])
+    win_walls = np.array([r["wall_time_s"] for r in records if r["success"]])
+    return {
+        "median_wall_time_s": float(np.median(walls)),
+        "median_wall_time_success_s": float(np.median(win_walls)) if len(win_walls) else None,
+        "total_wall_time_s": float(walls.sum()),
+    }

@@ -1,0 +1,129 @@
+"""MLflow setup: an absolute SQLite store, one experiment per pipeline, one run per stage, telemetry off.
+
+``import mlflow`` starts MLflow's telemetry client unless it is disabled in the
+environment, so this module disables it before importing mlflow, and
+:func:`configure` disables it again (and drops a client already started).
+"""
+
+from __future__ import annotations
+
+import os
+
+_TELEMETRY_OFF = {"MLFLOW_DISABLE_TELEMETRY": "true", "DO_NOT_TRACK": "true"}  # both read by mlflow 3.x
+os.environ.update(_TELEMETRY_OFF)
+
+import contextlib  # noqa: E402
+import dataclasses  # noqa: E402
+from collections.abc import Iterable, Iterator, Mapping  # noqa: E402
+from pathlib import Path  # noqa: E402
+from urllib.parse import unquote, urlparse  # noqa: E402
+
+import mlflow  # noqa: E402
+from mlflow.exceptions import MlflowException  # noqa: E402
+from mlflow.tracking import MlflowClient  # noqa: E402
+from mlflow.utils.validation import MAX_ENTITY_KEY_LENGTH, MAX_PARAM_VAL_LENGTH  # noqa: E402
+
+__all__ = ["tracking_uri", "disable_telemetry", "configure", "flatten_params", "start_stage_run", "log_outputs"]
+
+TRUNCATION_MARK = "...[truncated]"
+
+
+def tracking_uri(store_path: str | Path) -> str:
+    """``sqlite:////abs/path/mlflow.db`` for the SQLite file ``store_path`` (resolved, parent created).
+
+    A relative sqlite URI would name a different database in every working directory.
+    """
+    path = Path(store_path).expanduser().resolve()
+    path.parent.mkdir(parents=True, exist_ok=True)
+    return f"sqlite:///{path}"
+
+
+def disable_telemetry() -> None:
+    """Set MLFLOW_DISABLE_TELEMETRY=true and DO_NOT_TRACK=true and drop any telemetry client already running."""
+    os.environ.update(_TELEMETRY_OFF)
+    from mlflow.telemetry import set_telemetry_client
+
+    set_telemetry_client()  # re-reads the environment: sets the client to None
+
+
+def _store_dir(uri: str) -> Path | None:
+    """Folder of the SQLite file of a ``sqlite:///`` URI; None for other stores."""
+    parsed = urlparse(uri)
+    return Path(unquote(parsed.path)).parent if parsed.scheme == "sqlite" and parsed.path not in ("", "/") else None
+
+
+def configure(uri: str, experiment_name: str) -> str:
+    """Point MLflow at ``uri``, create or get ``experiment_name``, make it the active experiment; returns its id.
+
+    With a SQLite store a new experiment keeps its artifacts in <store dir>/mlartifacts/<experiment_name>.
+    """
+    disable_telemetry()
+    mlflow.set_tracking_uri(uri)
+    client = MlflowClient(uri)
+    experiment = client.get_experiment_by_name(experiment_name)
+    if experiment is None:
+        store = _store_dir(uri)
+        location = (store / "mlartifacts" / experiment_name).as_uri() if store else None
+        try:
+            experiment_id = client.create_experiment(experiment_name, artifact_location=location)
+        except MlflowException:  # created meanwhile by another process
+            experiment_id = client.get_experiment_by_name(experiment_name).experiment_id
+    else:
+        experiment_id = experiment.experiment_id
+    mlflow.set_experiment(experiment_id=experiment_id)
+    return experiment_id
+
+
+def _flatten(tree, prefix: str) -> Iterator[tuple[str, object]]:
+    if dataclasses.is_dataclass(tree) and not isinstance(tree, type):
+        tree = dataclasses.asdict(tree)
+    if isinstance(tree, Mapping):
+        for key, value in tree.items():
+            yield from _flatten(value, f"{prefix}.{key}" if prefix else str(key))
+    else:
+        yield prefix, tree
+
+
+def flatten_params(params: Mapping) -> dict[str, str]:
+    """Nested mapping (dicts, dataclasses) -> {'a.b.c': str(value)}.
+
+    Values longer than MLflow's limit (6000 characters) are cut and end in TRUNCATION_MARK;
+    a key longer than MLflow's 250 characters is an error (cutting could merge two keys).
+    """
+    flat = {}
+    for key, value in _flatten(params, ""):
+        if len(key) > MAX_ENTITY_KEY_LENGTH:
+            raise ValueError(f"param key longer than {MAX_ENTITY_KEY_LENGTH} characters: {key[:80]}...")
+        text = str(value)
+        if len(text) > MAX_PARAM_VAL_LENGTH:
+            text = text[: MAX_PARAM_VAL_LENGTH - len(TRUNCATION_MARK)] + TRUNCATION_MARK
+        flat[key] = text
+    return flat
+
+
+@contextlib.contextmanager
+def start_stage_run(stage_name: str, params: Mapping, tags: Mapping[str, object] | None = None):
+    """Run named ``stage_name`` (tag ``stage`` too) in the active experiment, with ``params`` flattened.
+
+    Yields the ``mlflow.ActiveRun``; the run ends FINISHED, or FAILED if the block raises.
+    Call :func:`configure` first.
+    """
+    all_tags = {"stage": stage_name, **{str(k): str(v) for k, v in (tags or {}).items()}}
+    with mlflow.start_run(run_name=stage_name, tags=all_tags) as run:
+        mlflow.log_params(flatten_params(params))
+        yield run
+
+
+def log_outputs(metrics: Mapping | None = None, artifacts: Iterable[str | Path] = (),
+                artifact_path: str | None = None, step: int | None = None) -> None:
+    """Log into the active run: ``metrics`` (nested keys joined with '.', values float) and each
+    path of ``artifacts`` (a file, or a directory logged as a folder of its own name) under ``artifact_path``."""
+    if metrics:
+        mlflow.log_metrics({k: float(v) for k, v in _flatten(metrics, "")}, step=step)
+    for path in map(Path, artifacts):
+        if path.is_dir():
+            mlflow.log_artifacts(str(path), artifact_path=f"{artifact_path}/{path.name}" if artifact_path else path.name)
+        elif path.is_file():
+            mlflow.log_artifact(str(path), artifact_path=artifact_path)
+        else:
+            raise FileNotFoundError(f"artifact {path} does not exist")

@@ -1,0 +1,27 @@
+"""DVC stage: NN warm start + CMA-ES refinement on every test grasp condition (resumable)."""
+
+import numpy as np
+from common import ROOT, load_params, log_metrics, read_conditions, stage_run, write_json
+
+from spirob_olr.learn import WarmStartModel
+from spirob_olr.pipeline.refine import refine_conditions, refine_summary, timing_summary
+
+
+def main() -> None:
+    cfg = load_params()
+    test = read_conditions(ROOT / "data" / "conditions" / "grasp" / "test.json")
+    model = WarmStartModel.load(ROOT / "models" / "warmstart")
+    starts = model.predict(np.stack([c.xi for c in test]))
+    with stage_run(cfg, "refine_eval", ("profile", "optimizer", "objective", "success", "parallel")):
+        records = refine_conditions(cfg, test, starts, ROOT / "results" / "refine_eval" / "grasp" / "cmaes",
+                                    on_record=lambda r: log_metrics(
+                                        {"success": r["success"], "evals_to_success": r["evals_to_success"],
+                                         "nn_direct_success": r["start_success"]}))
+        summary, timing = refine_summary(records), timing_summary(records)
+        write_json(ROOT / "metrics" / "refine_grasp.json", summary)
+        write_json(ROOT / "metrics" / "timing" / "refine_grasp.json", timing)
+        log_metrics({**summary, **timing})
+
+
+if __name__ == "__main__":
+    main()
