@@ -33,6 +33,8 @@ sim:
   impratio: 10.0
   iterations: 50
   slack_fraction: 0.5
+  contact_timeconst_s: 0.01
+  limit_timeconst_s: 0.004
 task:
   name: grasp
   direction_deg: null

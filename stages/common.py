@@ -11,6 +11,7 @@ import yaml
 
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.pipeline.checks import check_config
+from spirob_olr.pipeline.parallel import write_json_atomic
 from spirob_olr.tracking import configure, log_outputs, start_stage_run, tracking_uri
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -23,9 +24,7 @@ def load_params(path: Path = ROOT / "params.yaml") -> dict[str, Any]:
 
 
 def write_json(path: Path, data: Any) -> None:
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+    write_json_atomic(path, data)
 
 
 def read_json(path: Path) -> Any:

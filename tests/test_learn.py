@@ -48,7 +48,7 @@ def fit(tmp_path, m=40, seed=0, **config):
     ("val_fraction", 1.0), ("seed", -1), ("seed", 2**32),
 ])
 def test_bad_config_names_the_field(field, value):
-    with pytest.raises(ValueError, match=rf"warmstart\.{field}\b"):
+    with pytest.raises(ValueError, match=rf"model\.{field}\b"):
         WarmStartConfig(**{field: value})
 
 

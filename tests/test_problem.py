@@ -27,12 +27,22 @@ def left_curl_p():
     return p
 
 
+def smooth_left_curl_p():
+    """p whose commands go smoothly from (1/2, 1/2) to (1, 0): s(t) = 1/4 + eta(t) / 2, g = 1."""
+    p = neutral_p()
+    p[PARAM_LAYOUT["s0"]] = 0.25
+    p[PARAM_LAYOUT["gamma"].start] = 0.5
+    p[PARAM_LAYOUT["a"]] = 1.0
+    return p
+
+
 def test_grasp_problem_scores_a_curl_better_than_a_straight_body(engine):
     problem = Problem(engine, TaskCondition.grasp(*PROBE_OBJECT), DEFAULT_BOUNDS)
-    params = np.stack([neutral_p(), left_curl_p()])
+    params = np.stack([neutral_p(), smooth_left_curl_p()])
     u = problem.commands(params)
     np.testing.assert_allclose(u, tendon_commands(params, problem.times, 3.5))
-    np.testing.assert_allclose(u[1], np.tile([1.0, 0.0], (len(problem.times), 1)), atol=1e-12)
+    np.testing.assert_allclose(u[1, [0, -1]], [[0.5, 0.5], [1.0, 0.0]], atol=1e-3)
+    np.testing.assert_allclose(u[1].sum(axis=1), 1.0, atol=1e-9)  # purely differential
     ev = problem.evaluate(params)
     assert len(ev) == 2 and np.isfinite(ev.cost).all() and not ev.diverged.any()
     assert ev.cost[1] < ev.cost[0] - 5.0  # wrapped (several rad of sweep) vs. straight

@@ -16,7 +16,7 @@ import contextlib  # noqa: E402
 import dataclasses  # noqa: E402
 from collections.abc import Iterable, Iterator, Mapping  # noqa: E402
 from pathlib import Path  # noqa: E402
-from urllib.parse import unquote, urlparse  # noqa: E402
+from urllib.parse import unquote  # noqa: E402
 
 import mlflow  # noqa: E402
 from mlflow.exceptions import MlflowException  # noqa: E402
@@ -47,9 +47,9 @@ def disable_telemetry() -> None:
 
 
 def _store_dir(uri: str) -> Path | None:
-    """Folder of the SQLite file of a ``sqlite:///`` URI; None for other stores."""
-    parsed = urlparse(uri)
-    return Path(unquote(parsed.path)).parent if parsed.scheme == "sqlite" and parsed.path not in ("", "/") else None
+    """Folder of the SQLite file of a ``sqlite:///<path>`` URI; None for other stores."""
+    prefix = "sqlite:///"
+    return Path(unquote(uri[len(prefix):].split("?")[0])).resolve().parent if uri.startswith(prefix) else None
 
 
 def configure(uri: str, experiment_name: str) -> str:

@@ -32,6 +32,7 @@ class WarmStartConfig:
     batch_size: minibatch size (capped at the training-set size).
     val_fraction: share of the pairs held out for validation, in (0, 1).
     seed: seeds the train/val split, the initialization and the shuffling.
+    Errors name the field as ``model.<field>``, its key in params.yaml.
     """
 
     hidden_sizes: tuple[int, ...] = (128, 128)
@@ -47,18 +48,18 @@ class WarmStartConfig:
         sizes = self.hidden_sizes
         sizes = tuple(sizes) if isinstance(sizes, Iterable) and not isinstance(sizes, (str, bytes)) else ()
         if not sizes or not all(_is_int(h, 1) for h in sizes):
-            raise ValueError(f"warmstart.hidden_sizes must be a non-empty sequence of integers >= 1, "
+            raise ValueError(f"model.hidden_sizes must be a non-empty sequence of integers >= 1, "
                              f"got {self.hidden_sizes!r}")
         object.__setattr__(self, "hidden_sizes", tuple(int(h) for h in sizes))
         if self.activation not in ACTIVATIONS:
-            raise ValueError(f"warmstart.activation must be one of {ACTIVATIONS}, got {self.activation!r}")
+            raise ValueError(f"model.activation must be one of {ACTIVATIONS}, got {self.activation!r}")
         if not (_is_real(self.learning_rate) and self.learning_rate > 0):
-            raise ValueError(f"warmstart.learning_rate must be a finite number > 0, got {self.learning_rate!r}")
+            raise ValueError(f"model.learning_rate must be a finite number > 0, got {self.learning_rate!r}")
         if not (_is_real(self.weight_decay) and self.weight_decay >= 0):
-            raise ValueError(f"warmstart.weight_decay must be a finite number >= 0, got {self.weight_decay!r}")
+            raise ValueError(f"model.weight_decay must be a finite number >= 0, got {self.weight_decay!r}")
         for name, lo, hi in (("max_epochs", 1, math.inf), ("batch_size", 1, math.inf), ("seed", 0, _MAX_SEED)):
             if not _is_int(getattr(self, name), lo, hi):
-                raise ValueError(f"warmstart.{name} must be an integer in [{lo}, {hi}], got {getattr(self, name)!r}")
+                raise ValueError(f"model.{name} must be an integer in [{lo}, {hi}], got {getattr(self, name)!r}")
             object.__setattr__(self, name, int(getattr(self, name)))
         if not (_is_real(self.val_fraction) and 0 < self.val_fraction < 1):
-            raise ValueError(f"warmstart.val_fraction must lie in (0, 1), got {self.val_fraction!r}")
+            raise ValueError(f"model.val_fraction must lie in (0, 1), got {self.val_fraction!r}")

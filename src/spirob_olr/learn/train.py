@@ -34,11 +34,30 @@ class TrainResult:
     train_time_s: float
 
 
-class _CallerRunLogger(MLFlowLogger):
-    """Logs into a run the caller opened and will close: leaves its status alone at the end of fit."""
+class _BatchedMLFlowLogger(MLFlowLogger):
+    """MLFlowLogger that keeps metrics in memory until :meth:`flush` (called at the end of fit): one
+    SQLite write per epoch costs ~20 ms, more than the epoch itself. With ``keep_run_open`` the
+    run belongs to the caller, who ends it."""
+
+    def __init__(self, *, keep_run_open: bool, **kwargs):
+        super().__init__(**kwargs)
+        self._keep_run_open, self._pending = keep_run_open, []
+
+    def log_metrics(self, metrics, step=None) -> None:
+        from mlflow.entities import Metric
+
+        now_ms = int(time.time() * 1000)
+        self._pending += [Metric(key=k, value=float(v), timestamp=now_ms, step=step or 0) for k, v in metrics.items()]
+
+    def flush(self) -> None:
+        if self._pending:
+            self.experiment.log_batch(self.run_id, metrics=self._pending)
+            self._pending = []
 
     def finalize(self, status: str = "success") -> None:
-        pass
+        self.flush()
+        if not self._keep_run_open:
+            super().finalize(status)
 
 
 def _mean(a: np.ndarray) -> float:
@@ -66,21 +85,22 @@ def train_warmstart(xi, p, bounds: ParamBounds, config: WarmStartConfig, work_di
 
     MLflow: with ``mlflow_run_id`` the metrics go into that existing run, which stays open;
     otherwise a new run is made in ``mlflow_experiment`` (default 'warmstart') with the config
-    as params. Lightning writes nothing but its logs under ``work_dir``.
+    as params. ``work_dir`` is Lightning's default_root_dir (checkpointing is off).
     """
     data = WarmStartDataModule(xi, p, bounds, config.val_fraction, config.batch_size, config.seed)
-    logger = False
+    logger = None
     if mlflow_tracking_uri is not None:
         from .. import tracking
 
         if mlflow_run_id is None:
             experiment = mlflow_experiment or DEFAULT_EXPERIMENT
             tracking.configure(mlflow_tracking_uri, experiment)
-            logger = MLFlowLogger(experiment_name=experiment, tracking_uri=mlflow_tracking_uri)
-            logger.log_hyperparams(tracking.flatten_params({"warmstart": asdict(config)}))
+            logger = _BatchedMLFlowLogger(experiment_name=experiment, tracking_uri=mlflow_tracking_uri,
+                                          keep_run_open=False)
+            logger.log_hyperparams(tracking.flatten_params({"model": asdict(config)}))
         else:
             tracking.disable_telemetry()
-            logger = _CallerRunLogger(tracking_uri=mlflow_tracking_uri, run_id=mlflow_run_id)
+            logger = _BatchedMLFlowLogger(tracking_uri=mlflow_tracking_uri, run_id=mlflow_run_id, keep_run_open=True)
     threads = torch.get_num_threads()
     torch.set_num_threads(1)  # bit-identical reductions; a small MLP gains nothing from threads
     try:
@@ -90,7 +110,7 @@ def train_warmstart(xi, p, bounds: ParamBounds, config: WarmStartConfig, work_di
         trainer = L.Trainer(
             max_epochs=config.max_epochs, deterministic=True, accelerator="cpu", devices=1,
             enable_progress_bar=sys.stderr.isatty() and not os.environ.get("CI"), enable_model_summary=False,
-            log_every_n_steps=1, default_root_dir=str(work_dir), enable_checkpointing=False, logger=logger,
+            log_every_n_steps=1, default_root_dir=str(work_dir), enable_checkpointing=False, logger=logger or False,
             num_sanity_val_steps=0, limit_val_batches=None if len(data.val_idx) else 0)
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", message=".*does not have many workers.*")  # in-memory tensors
@@ -104,6 +124,7 @@ def train_warmstart(xi, p, bounds: ParamBounds, config: WarmStartConfig, work_di
     metrics = {"train_loss": unit_box_errors(model, data.xi[tr], data.z[tr], "train")["train_loss"],
                **unit_box_errors(model, data.xi[va], data.z[va], "val"),
                "n_train": len(tr), "n_val": len(va), "train_time_s": train_time_s}
-    if logger:
+    if logger is not None:
         logger.log_metrics(metrics, step=trainer.global_step)
+        logger.flush()
     return TrainResult(model, metrics, train_time_s)

@@ -18,6 +18,7 @@ import contextlib
 import functools
 import hashlib
 import json
+import math
 import os
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Optional, Sequence
@@ -27,7 +28,8 @@ from tqdm.auto import tqdm
 
 from ..optim.base import progress_enabled
 
-__all__ = ["fingerprint", "run_conditions", "write_json_atomic", "read_records", "joblib_backend"]
+__all__ = ["fingerprint", "jsonable", "run_conditions", "write_json_atomic", "read_records", "joblib_backend",
+           "cached_engine"]
 
 
 def fingerprint(*parts: Any) -> str:
@@ -36,11 +38,23 @@ def fingerprint(*parts: Any) -> str:
     return hashlib.sha256(blob).hexdigest()[:16]
 
 
+def jsonable(data: Any) -> Any:
+    """``data`` with NaN / inf floats replaced by None (strict JSON), recursively."""
+    if isinstance(data, float):
+        return data if math.isfinite(data) else None
+    if isinstance(data, dict):
+        return {k: jsonable(v) for k, v in data.items()}
+    if isinstance(data, (list, tuple)):
+        return [jsonable(v) for v in data]
+    return data
+
+
 def write_json_atomic(path: Path, data: Any) -> None:
+    """Write ``data`` (made strict-JSON by :func:`jsonable`) so that a reader never sees a partial file."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + f".tmp{os.getpid()}")
-    tmp.write_text(json.dumps(data, indent=2, sort_keys=True) + "\n")
+    tmp.write_text(json.dumps(jsonable(data), indent=2, sort_keys=True, allow_nan=False) + "\n")
     os.replace(tmp, path)
 
 
@@ -80,8 +94,7 @@ def joblib_backend(parallel: Mapping[str, Any]) -> Iterator[int]:
 
 
 def _run_and_save(job: Callable[..., dict], kwargs: dict, path: str, key: str) -> dict:
-    record = job(**kwargs)
-    record["fingerprint"] = key
+    record = jsonable({**job(**kwargs), "fingerprint": key})
     write_json_atomic(Path(path), record)
     return record
 

@@ -74,7 +74,9 @@ class ObstacleSpec:
 @dataclass(frozen=True)
 class SimOptions:
     """Physics options. timestep_s: integration step; slack_fraction: cable
-    slack at u = 0 as a fraction of the stroke; the rest are MuJoCo option
+    slack at u = 0 as a fraction of the stroke; contact_timeconst_s and
+    limit_timeconst_s: time constants of the soft contact and joint-limit
+    constraints (MuJoCo solref, damping ratio 1); the rest are MuJoCo option
     names (see MuJoCo's XML reference)."""
 
     timestep_s: float = 0.002
@@ -84,12 +86,17 @@ class SimOptions:
     impratio: float = 10.0
     iterations: int = 50
     slack_fraction: float = 0.5
+    contact_timeconst_s: float = 0.01
+    limit_timeconst_s: float = 0.004
 
     def __post_init__(self) -> None:
         if not 0 < self.timestep_s <= 0.01:
             raise DesignError(f"sim.timestep_s must lie in (0, 0.01] s, got {self.timestep_s}")
         if not 0 <= self.slack_fraction <= 1:
             raise DesignError(f"sim.slack_fraction must lie in [0, 1], got {self.slack_fraction}")
+        for name in ("contact_timeconst_s", "limit_timeconst_s"):
+            if not getattr(self, name) > 0:
+                raise DesignError(f"sim.{name} must be positive, got {getattr(self, name)}")
 
 
 @dataclass(frozen=True)
@@ -161,9 +168,9 @@ def build_scene(spec: SceneSpec) -> str:
         f'cone="{sim.cone}" impratio="{_f(sim.impratio)}" iterations="{sim.iterations}" gravity="0 -9.81 0"/>',
         '  <visual><global offwidth="960" offheight="720"/></visual>',
         "  <default>",
-        '    <joint limited="true" solreflimit="0.004 1" solimplimit="0.99 0.999 0.001"/>',
+        f'    <joint limited="true" solreflimit="{_f(sim.limit_timeconst_s)} 1" solimplimit="0.99 0.999 0.001"/>',
         f'    <geom contype="1" conaffinity="2" condim="3" friction="{_f(obj.contact_friction)} 0.005 0.0001" '
-        'solref="0.004 1" rgba="0.85 0.55 0.25 1"/>',
+        f'solref="{_f(sim.contact_timeconst_s)} 1" rgba="0.85 0.55 0.25 1"/>',
         '    <site size="0.002" rgba="0.2 0.2 0.9 1"/>',
         "  </default>",
         "  <asset>",

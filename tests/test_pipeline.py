@@ -1,0 +1,124 @@
+"""The pipeline machinery: checkpoint/resume, config checks before work, the dask cluster path,
+and (slow) the smoke profile end to end through DVC in a temporary copy of the repository."""
+
+import json
+import os
+import shutil
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from spirob_olr.cli import load_config
+from spirob_olr.conditions import TaskCondition
+from spirob_olr.pipeline import parallel as par
+from spirob_olr.pipeline.checks import check_config
+from spirob_olr.pipeline.jobs import cmaes_job
+from spirob_olr.schema import ConfigError
+
+ROOT = Path(__file__).resolve().parents[1]
+CONDITIONS = [TaskCondition.grasp(-0.04, 0.40), TaskCondition.grasp(-0.12, 0.15)]
+
+
+@pytest.fixture(scope="module")
+def cfg():
+    return check_config(load_config(["profile=smoke"], str(ROOT / "conf")))
+
+
+def items(cfg, budget=20):
+    return [(c.condition_id, {"cfg": cfg, "condition": c.to_dict(), "budget": budget, "seed": i,
+                              "stop_on_success": False}) for i, c in enumerate(CONDITIONS)]
+
+
+def strip_time(records):
+    return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in records]
+
+
+def test_finished_conditions_are_reused_and_stale_ones_recomputed(cfg, tmp_path, monkeypatch):
+    calls = []
+
+    def counting_job(**kwargs):
+        calls.append(kwargs["condition"]["object_x_m"])
+        return cmaes_job(**kwargs)
+
+    serial = {**cfg["parallel"], "n_jobs": 1}
+    first = par.run_conditions(counting_job, items(cfg), tmp_path, serial, key_parts={"v": 1})
+    assert len(calls) == 2 and all((tmp_path / f"{c.condition_id}.json").is_file() for c in CONDITIONS)
+    # a "killed" run: one file lost, the other kept -> only the lost one is recomputed
+    (tmp_path / f"{CONDITIONS[1].condition_id}.json").unlink()
+    again = par.run_conditions(counting_job, items(cfg), tmp_path, serial, key_parts={"v": 1})
+    assert calls == [-0.04, -0.12, -0.12]
+    assert strip_time(again) == strip_time(first)
+    # a different configuration never reuses the old files
+    par.run_conditions(counting_job, items(cfg), tmp_path, serial, key_parts={"v": 2})
+    assert len(calls) == 5
+    assert all(r["evaluations"] == 20 for r in first)
+
+
+def test_dask_local_cluster_gives_the_same_records_as_loky(cfg, tmp_path):
+    loky = par.run_conditions(cmaes_job, items(cfg), tmp_path / "loky",
+                              {**cfg["parallel"], "backend": "loky", "n_jobs": 2, "nthread": 1}, key_parts=0)
+    dask = par.run_conditions(cmaes_job, items(cfg), tmp_path / "dask",
+                              {**cfg["parallel"], "backend": "dask", "n_jobs": 2, "nthread": 1,
+                               "scheduler_address": None}, key_parts=0)
+    assert strip_time(dask) == strip_time(loky)
+
+
+@pytest.mark.parametrize("override, key", [
+    ("optimizer.budget=-5", "optimizer.budget"),
+    ("profile.refine_budget=0", "profile.refine_budget"),
+    ("optimizer.name=adam", "optimizer.name"),
+    ("profile.grasp.n_test=0", "profile.grasp.n_test"),
+    ("workspace.z_range_m=[2.0,3.0]", "workspace"),
+    ("robot.length_m=-0.1", "robot.length_m"),
+    ("optimizer.popsize=many", "optimizer.popsize"),
+])
+def test_bad_values_fail_before_work_with_the_key_named(override, key):
+    with pytest.raises((ConfigError, ValueError)) as err:
+        check_config(load_config([override], str(ROOT / "conf")))
+    assert key in str(err.value)
+
+
+def _copy_repo(dst: Path) -> None:
+    """Tracked and untracked-but-not-ignored files of the checkout, committed in a fresh git repo."""
+    files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, check=True,
+                           capture_output=True, text=True).stdout.split()
+    for rel in files:
+        if (ROOT / rel).is_file():
+            (dst / rel).parent.mkdir(parents=True, exist_ok=True)
+            shutil.copy2(ROOT / rel, dst / rel)
+    for cmd in (["git", "init", "-q"], ["git", "add", "-A"],
+                ["git", "-c", "user.name=t", "-c", "user.email=t@t", "commit", "-qm", "copy"]):
+        subprocess.run(cmd, cwd=dst, check=True)
+
+
+def _smoke(dst: Path) -> str:
+    env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
+           "SPIROB_OLR_QUIET": "1", "MLFLOW_DISABLE_TELEMETRY": "true"}
+    _copy_repo(dst)
+    subprocess.run([sys.executable, "-m", "spirob_olr.cli", "compose-params", "profile=smoke"], cwd=dst, env=env,
+                   check=True)
+    subprocess.run(["dvc", "repro", "-q"], cwd=dst, env=env, check=True)
+    return subprocess.run(["dvc", "repro"], cwd=dst, env=env, check=True, capture_output=True, text=True).stdout
+
+
+def _metrics(dst: Path) -> dict:
+    return {p.name: json.loads(p.read_text()) for p in sorted((dst / "metrics").glob("*.json"))}
+
+
+@pytest.mark.slow
+def test_smoke_pipeline_reproduces(tmp_path):
+    """dvc repro of the smoke profile twice in two copies: the rerun does nothing, metrics are identical."""
+    a, b = tmp_path / "a", tmp_path / "b"
+    out = _smoke(a)
+    assert "Data and pipelines are up to date" in out
+    _smoke(b)
+    assert _metrics(a) == _metrics(b)
+    report = (a / "reports" / "grasp.md").read_text()
+    refine = _metrics(a)["refine_grasp.json"]
+    assert f"| ours | {refine['successes']}/{refine['n']} " in report
+    assert yaml.safe_load((a / "params.yaml").read_text())["profile"]["name"] == "smoke"
+    assert (a / "mlflow.db").is_file()
+    assert len(list((a / "results" / "refine_eval" / "grasp" / "cmaes").glob("*.json"))) == refine["n"]

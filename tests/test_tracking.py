@@ -1,0 +1,132 @@
+"""MLflow setup on a temporary SQLite store: URI, experiment, stage runs, and the Lightning logger."""
+
+import os
+from dataclasses import dataclass
+from pathlib import Path
+
+import numpy as np
+import pytest
+from mlflow.tracking import MlflowClient
+
+from spirob_olr import tracking
+from spirob_olr.actuation import DEFAULT_BOUNDS, PARAM_LAYOUT, neutral_p
+from spirob_olr.learn import WarmStartConfig, train_warmstart
+
+
+@pytest.fixture(scope="module")
+def store_dir(tmp_path_factory):
+    return tmp_path_factory.mktemp("store")  # one SQLite store per module: creating its tables takes seconds
+
+
+@pytest.fixture
+def store(store_dir, request):
+    """(uri, experiment id) of an experiment named after the test."""
+    uri = tracking.tracking_uri(store_dir / "mlflow.db")
+    return uri, tracking.configure(uri, request.node.name)
+
+
+def test_uri_is_absolute_even_from_a_relative_path(tmp_path, monkeypatch):
+    monkeypatch.chdir(tmp_path)
+    uri = tracking.tracking_uri(Path("sub/mlflow.db"))
+    assert uri == f"sqlite:///{tmp_path.resolve()}/sub/mlflow.db" and uri.startswith("sqlite:////")
+    assert (tmp_path / "sub").is_dir()
+
+
+def test_configure_is_idempotent_puts_artifacts_beside_the_store_and_disables_telemetry(store_dir, store, request):
+    uri, exp_id = store
+    assert tracking.configure(uri, request.node.name) == exp_id
+    assert tracking.configure(uri, "other") != exp_id
+    location = MlflowClient(uri).get_experiment(exp_id).artifact_location
+    assert location == (store_dir / "mlartifacts" / request.node.name).resolve().as_uri()
+    assert os.environ["MLFLOW_DISABLE_TELEMETRY"] == "true"
+    from mlflow.telemetry import get_telemetry_client
+    assert get_telemetry_client() is None
+
+
+@dataclass
+class Inner:
+    sigma0: float = 0.15
+    popsize: int = 16
+
+
+def test_flatten_params_joins_keys_stringifies_and_truncates():
+    flat = tracking.flatten_params({"optimizer": Inner(), "robot": {"design": {"units": 24}}, "tags": [1, 2],
+                                    "long": "x" * 7000, "none": None})
+    assert flat["optimizer.sigma0"] == "0.15" and flat["optimizer.popsize"] == "16"
+    assert flat["robot.design.units"] == "24" and flat["tags"] == "[1, 2]" and flat["none"] == "None"
+    assert len(flat["long"]) == 6000 and flat["long"].endswith(tracking.TRUNCATION_MARK)
+    with pytest.raises(ValueError, match="longer than 250"):
+        tracking.flatten_params({"k" * 300: 1})
+
+
+def test_stage_run_logs_params_metrics_and_artifacts(tmp_path, store_dir, store):
+    uri, exp_id = store
+    (tmp_path / "out").mkdir()
+    (tmp_path / "out" / "a.json").write_text("{}")
+    (tmp_path / "report.md").write_text("# report")
+    with tracking.start_stage_run("experts", {"solve": {"budget": 800, "seed": 0}}, tags={"task": "grasp"}) as run:
+        tracking.log_outputs({"success_rate": 0.9, "grasp": {"median_rollouts": 816}},
+                             [tmp_path / "report.md", tmp_path / "out"])
+        tracking.log_outputs({"success_rate": 0.95}, step=1)
+        with pytest.raises(FileNotFoundError, match="missing"):
+            tracking.log_outputs(artifacts=[tmp_path / "missing"])
+    client = MlflowClient(uri)
+    got = client.get_run(run.info.run_id)
+    assert got.info.experiment_id == exp_id and got.info.run_name == "experts" and got.info.status == "FINISHED"
+    assert got.data.params == {"solve.budget": "800", "solve.seed": "0"}
+    assert got.data.tags["stage"] == "experts" and got.data.tags["task"] == "grasp"
+    assert got.data.metrics == {"success_rate": 0.95, "grasp.median_rollouts": 816.0}
+    assert [m.value for m in client.get_metric_history(run.info.run_id, "success_rate")] == [0.9, 0.95]
+    assert sorted(a.path for a in client.list_artifacts(run.info.run_id)) == ["out", "report.md"]
+    assert [a.path for a in client.list_artifacts(run.info.run_id, "out")] == ["out/a.json"]
+    assert Path(got.info.artifact_uri.removeprefix("file://")).is_relative_to(store_dir.resolve() / "mlartifacts")
+
+
+def test_failed_stage_is_marked_failed(store):
+    uri, _ = store
+    with pytest.raises(RuntimeError), tracking.start_stage_run("boom", {}) as run:
+        raise RuntimeError("stage crashed")
+    assert MlflowClient(uri).get_run(run.info.run_id).info.status == "FAILED"
+
+
+def _pairs(m=20):
+    rng = np.random.default_rng(0)
+    xi = np.zeros((m, 6))
+    xi[:, :2] = rng.uniform([-0.2, -0.1], [0.2, 0.45], (m, 2))
+    p = np.tile(neutral_p(), (m, 1))
+    p[:, 0] = 0.5 + xi[:, 0]
+    return xi, p
+
+
+def test_lightning_training_lands_in_the_stage_run(tmp_path, store):
+    uri, exp_id = store
+    config = WarmStartConfig(max_epochs=5, hidden_sizes=(16,))
+    with tracking.start_stage_run("warmstart", {"warmstart": config}) as run:
+        res = train_warmstart(*_pairs(), DEFAULT_BOUNDS, config, tmp_path / "work", mlflow_tracking_uri=uri,
+                              mlflow_run_id=run.info.run_id)
+        tracking.log_outputs(artifacts=[res.model.save(tmp_path / "model")])
+    client = MlflowClient(uri)
+    assert [r.info.run_id for r in client.search_runs([exp_id])] == [run.info.run_id]  # no extra run
+    got = client.get_run(run.info.run_id)
+    assert got.info.status == "FINISHED" and got.data.params["warmstart.hidden_sizes"] == "(16,)"
+    expected = {"train_loss", "val_loss", "val_mae", "n_train", "n_val", "train_time_s"} | {
+        f"val_mae_{n}" for n in PARAM_LAYOUT}
+    assert expected <= set(got.data.metrics)
+    assert got.data.metrics["val_loss"] == pytest.approx(res.metrics["val_loss"])
+    assert got.data.metrics["n_val"] == 3
+    assert len(client.get_metric_history(run.info.run_id, "val_loss")) == 5 + 1  # per epoch, then the final
+    assert [a.path for a in client.list_artifacts(run.info.run_id, "model")] == [
+        "model/config.json", "model/normalization.json", "model/weights.safetensors"]
+
+
+def test_training_without_a_run_id_opens_its_own_run(tmp_path, store):
+    uri, _ = store
+    config = WarmStartConfig(max_epochs=2, hidden_sizes=(8,))
+    train_warmstart(*_pairs(), DEFAULT_BOUNDS, config, tmp_path / "work", mlflow_tracking_uri=uri,
+                    mlflow_experiment="warmstart-solo")
+    client = MlflowClient(uri)
+    exp = client.get_experiment_by_name("warmstart-solo")
+    (run,) = client.search_runs([exp.experiment_id])
+    assert run.info.status == "FINISHED" and run.data.params["model.max_epochs"] == "2"
+    assert "val_mae_rho" in run.data.metrics and run.data.metrics["n_train"] == 17
+    assert not list((tmp_path / "work").rglob("*.ckpt"))
