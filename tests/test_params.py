@@ -33,3 +33,14 @@ def test_params_build_a_valid_scene():
 def test_override_with_a_typo_fails_at_composition():
     with pytest.raises(Exception, match="lenght_m"):
         load_config(["robot.lenght_m=0.3"], str(ROOT / "conf"))
+
+
+def test_dvc_hydra_composition_equals_committed_params(tmp_path):
+    """What `dvc exp run` composes (DVC's own Hydra integration) is exactly the committed params.yaml."""
+    from dvc.utils.hydra import compose_and_dump
+
+    out = tmp_path / "params.yaml"
+    compose_and_dump(out, str(ROOT / "conf"), None, "config", str(ROOT), [])
+    assert yaml.safe_load(out.read_text()) == yaml.safe_load((ROOT / "params.yaml").read_text())
+    compose_and_dump(out, str(ROOT / "conf"), None, "config", str(ROOT), ["profile=smoke"])
+    assert yaml.safe_load(out.read_text())["profile"]["name"] == "smoke"
