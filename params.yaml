@@ -42,7 +42,7 @@ task:
 objective:
   w_wrap: 1.0
   w_gap: 20.0
-  w_dir: 5.0
+  w_dir: 50.0
   w_vel: 10.0
   delta: 0.001
   failure_penalty: 20.0

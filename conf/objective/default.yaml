@@ -1,7 +1,7 @@
 # Outcome-cost weights, fixed across experiments (our values; the paper gives none).
 w_wrap: 1.0            # 1/rad, tip sweep A_wrap
 w_gap: 20.0            # 1/m, mean body-object distance A_gap
-w_dir: 5.0             # release direction term A_dir
+w_dir: 50.0            # release direction term A_dir (5 deg error costs 0.19)
 w_vel: 10.0            # s/m, release speed term A_vel
 delta: 0.001           # m/s, A_dir regularizer
 failure_penalty: 20.0  # no release, or a diverged rollout

@@ -57,7 +57,7 @@ class ObjectiveWeights:
 
     w_wrap: float = 1.0
     w_gap: float = 20.0
-    w_dir: float = 5.0
+    w_dir: float = 50.0
     w_vel: float = 10.0
     delta: float = 1e-3
     failure_penalty: float = 20.0

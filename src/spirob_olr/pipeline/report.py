@@ -4,7 +4,11 @@ from __future__ import annotations
 
 from typing import Any, Mapping, Optional
 
+from ..actuation import PARAM_LAYOUT
+
 __all__ = ["PAPER", "grasp_report"]
+
+GROUPS = tuple(PARAM_LAYOUT)
 
 PAPER = {
     "grasp_train": 84,
@@ -71,6 +75,13 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         f"- Warm-start validation error (unit-box MAE over all 24 parameters): "
         f"{_num(warmstart.get('val_mae'), '{:.3f}')}.",
         "- Times are wall-clock on the machine that ran the pipeline (the paper's hardware is not stated).",
+        "",
+        "Warm-start validation error per parameter group (mean absolute error in unit-box coordinates, "
+        "0 = exact; a uniformly random guess against a uniform target scores 1/3):",
+        "",
+        "| " + " | ".join(GROUPS) + " |",
+        "| " + " | ".join("---" for _ in GROUPS) + " |",
+        "| " + " | ".join(_num(warmstart.get(f"val_mae_{g}"), "{:.3f}") for g in GROUPS) + " |",
         "",
         "## Where and why our numbers differ from the paper",
         "",
