@@ -107,6 +107,7 @@ model:
   batch_size: 32
   val_fraction: 0.15
   seed: 0
+  mirror_augment: true
 profile:
   name: quick
   grasp:

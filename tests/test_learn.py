@@ -37,7 +37,7 @@ def mapping(m: int, seed: int):
 
 def fit(tmp_path, m=40, seed=0, **config):
     xi, p = mapping(m, seed=100 + m)
-    return train_warmstart(xi, p, DEFAULT_BOUNDS, WarmStartConfig(**{"max_epochs": 10, "seed": seed, **config}),
+    return train_warmstart(xi, p, DEFAULT_BOUNDS, WarmStartConfig(**{"max_epochs": 10, "seed": seed, "mirror_augment": False, **config}),
                            tmp_path / f"work{seed}")
 
 
@@ -89,7 +89,7 @@ def test_data_module_rejects_targets_outside_the_bounds():
 
 def test_learns_a_smooth_mapping(tmp_path):
     xi, p = mapping(80, seed=0)
-    res = train_warmstart(xi, p, DEFAULT_BOUNDS, WarmStartConfig(max_epochs=300), tmp_path)
+    res = train_warmstart(xi, p, DEFAULT_BOUNDS, WarmStartConfig(max_epochs=300, mirror_augment=False), tmp_path)
     xi_test, p_test = mapping(200, seed=1)
     norm = res.model.normalization
     z_hat, z_test, z_train = norm.to_unit(res.model.predict(xi_test)), norm.to_unit(p_test), norm.to_unit(p)
@@ -152,3 +152,20 @@ def test_single_pair_trains_without_validation(tmp_path):
     assert res.metrics["n_train"] == 1 and res.metrics["n_val"] == 0
     assert np.isnan(res.metrics["val_loss"]) and np.isfinite(res.metrics["train_loss"])
     assert DEFAULT_BOUNDS.contains(res.model.predict(np.zeros((2, 6)))).all()
+
+
+def test_mirror_augmentation_doubles_the_training_pairs_and_teaches_the_symmetry(tmp_path):
+    """Trained on the left half only, the mirrored model predicts the mirrored p on the right."""
+    from spirob_olr.actuation import mirror_params
+    from spirob_olr.conditions import mirror_xi
+
+    xi, p = mapping(60, seed=0)
+    xi[:, 0] = -np.abs(xi[:, 0])  # left side only
+    data = WarmStartDataModule(xi, p, DEFAULT_BOUNDS, 0.2, 8, seed=0, mirror=True)
+    plain = WarmStartDataModule(xi, p, DEFAULT_BOUNDS, 0.2, 8, seed=0)
+    assert len(data.train_idx) == 2 * len(plain.train_idx) and len(data.val_idx) == len(plain.val_idx)
+    res = train_warmstart(xi, p, DEFAULT_BOUNDS, WarmStartConfig(max_epochs=200, mirror_augment=True), tmp_path)
+    right = mirror_xi(xi[:10])
+    norm = res.model.normalization
+    err = np.abs(norm.to_unit(res.model.predict(right)) - norm.to_unit(mirror_params(p[:10]))).mean()
+    assert err < 0.05, err

@@ -59,3 +59,23 @@ def test_bad_budget_and_settings_are_named():
         refine_cmaes(FunctionProblem(sphere, BOX), np.zeros(D), budget=0, seed=0)
     with pytest.raises(ValueError, match="sigma0"):
         CMAESConfig(sigma0=-0.1)
+
+
+def test_judge_only_the_start_and_the_final_best():
+    """Full-budget runs that keep the best found skip the success test during the search."""
+    judged = []
+
+    def fn(p):
+        return sphere(p)
+
+    class Counting(FunctionProblem):
+        def evaluate(self, params, judge=True):
+            judged.append(judge)
+            return super().evaluate(params, judge)
+
+    res = refine_cmaes(Counting(fn, BOX, success_below=1.0), np.zeros(D), budget=200, seed=0, judge_every=False)
+    assert judged[0] and judged[-1] and not any(judged[1:-1])
+    assert res.best_outcome["success"] == bool(sphere(res.best_x[None])[0] <= 1.0)
+    with pytest.raises(ValueError, match="judge_every"):
+        refine_cmaes(FunctionProblem(fn, BOX), np.zeros(D), budget=10, seed=0, stop_on_success=True,
+                     judge_every=False)

@@ -199,3 +199,21 @@ def test_bad_command_shapes_are_rejected(engine):
         engine.run(np.zeros((10, 2)), FAR_AWAY)
     with pytest.raises(ValueError, match="NaN"):
         engine.run(np.full((1, 10, 2), np.nan), FAR_AWAY)
+
+
+def test_mirrored_parameters_at_the_mirrored_condition_give_the_mirrored_rollout(engine):
+    """The exact symmetry behind the warm start's mirror augmentation."""
+    from spirob_olr.actuation import DEFAULT_BOUNDS, mirror_params, tendon_commands
+    from spirob_olr.conditions import TaskCondition, mirror_xi
+
+    rng = np.random.default_rng(5)
+    p = DEFAULT_BOUNDS.lower + rng.uniform(size=(3, 24)) * (DEFAULT_BOUNDS.upper - DEFAULT_BOUNDS.lower)
+    t = np.arange(engine.nstep_for(HORIZON_S)) * engine.timestep
+    u, u_m = tendon_commands(p, t, HORIZON_S), tendon_commands(mirror_params(p), t, HORIZON_S)
+    np.testing.assert_allclose(u_m, u[..., ::-1], atol=1e-12)
+    a = engine.run(u, (0.12, 0.25))
+    b = engine.run(u_m, (-0.12, 0.25))
+    np.testing.assert_allclose(b.object_pos, a.object_pos * [-1, 1], atol=1e-6)
+    np.testing.assert_allclose(b.tip, a.tip * [-1, 1], atol=1e-6)
+    cond = TaskCondition.throw(0.12, 0.25, 45.0, 0.3)
+    np.testing.assert_allclose(mirror_xi(cond.xi), TaskCondition.throw(-0.12, 0.25, 135.0, 0.3).xi, atol=1e-12)

@@ -100,7 +100,7 @@ def _pairs(m=20):
 
 def test_lightning_training_lands_in_the_stage_run(tmp_path, store):
     uri, exp_id = store
-    config = WarmStartConfig(max_epochs=5, hidden_sizes=(16,))
+    config = WarmStartConfig(max_epochs=5, hidden_sizes=(16,), mirror_augment=False)
     with tracking.start_stage_run("warmstart", {"warmstart": config}) as run:
         res = train_warmstart(*_pairs(), DEFAULT_BOUNDS, config, tmp_path / "work", mlflow_tracking_uri=uri,
                               mlflow_run_id=run.info.run_id)
@@ -121,7 +121,7 @@ def test_lightning_training_lands_in_the_stage_run(tmp_path, store):
 
 def test_training_without_a_run_id_opens_its_own_run(tmp_path, store):
     uri, _ = store
-    config = WarmStartConfig(max_epochs=2, hidden_sizes=(8,))
+    config = WarmStartConfig(max_epochs=2, hidden_sizes=(8,), mirror_augment=False)
     train_warmstart(*_pairs(), DEFAULT_BOUNDS, config, tmp_path / "work", mlflow_tracking_uri=uri,
                     mlflow_experiment="warmstart-solo")
     client = MlflowClient(uri)

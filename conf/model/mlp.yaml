@@ -7,3 +7,4 @@ max_epochs: 400
 batch_size: 32
 val_fraction: 0.15
 seed: 0
+mirror_augment: true   # add mirror images of the training pairs (exact symmetry)

@@ -127,6 +127,20 @@ across its full range, k_w > 0 keeps the warp monotone, c_w keeps its centre
 inside the horizon, and |rho| <= 2 limits the phase-length ratio to e^4."""
 
 
+def mirror_params(p) -> np.ndarray:
+    """p (..., 24) of the mirror-image motion: u_L and u_R swap.
+
+    Negating the differential signal s (s0, gamma) and the bias epsilon
+    swaps the two tendon commands exactly (the clip is symmetric); the robot
+    is mirror symmetric about its axis, so this p at the mirrored condition
+    (x -> -x) gives the mirrored rollout.
+    """
+    p = np.array(p, dtype=float)
+    for name in ("s0", "gamma", "epsilon"):
+        p[..., PARAM_LAYOUT[name]] *= -1.0
+    return p
+
+
 def neutral_p() -> np.ndarray:
     """(24,) start point (our choice): constant command 0.5 on both tendons.
 

@@ -187,6 +187,11 @@ class TaskCondition:
         return "_".join(parts + [digest])
 
 
+def mirror_xi(xi) -> np.ndarray:
+    """xi (..., 6) of the mirror-image condition: P_o,x and d_x change sign."""
+    return np.asarray(xi, dtype=float) * np.array([-1.0, 1.0, 1.0, -1.0, 1.0, 1.0])
+
+
 @dataclass(frozen=True)
 class Workspace:
     """Robot-centred box of object start positions (m), bounds inclusive; defaults are the paper's."""

@@ -43,8 +43,11 @@ class WarmStartConfig:
     batch_size: int = 32
     val_fraction: float = 0.15
     seed: int = 0
+    mirror_augment: bool = True
 
     def __post_init__(self) -> None:
+        if not isinstance(self.mirror_augment, bool):
+            raise ValueError(f"model.mirror_augment must be true or false, got {self.mirror_augment!r}")
         sizes = self.hidden_sizes
         sizes = tuple(sizes) if isinstance(sizes, Iterable) and not isinstance(sizes, (str, bytes)) else ()
         if not sizes or not all(_is_int(h, 1) for h in sizes):

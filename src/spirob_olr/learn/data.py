@@ -9,8 +9,8 @@ import numpy as np
 import torch
 from torch.utils.data import DataLoader, TensorDataset
 
-from ..actuation import PARAM_DIM, PARAM_LAYOUT, ParamBounds
-from ..conditions import XI_DIM
+from ..actuation import PARAM_DIM, PARAM_LAYOUT, ParamBounds, mirror_params
+from ..conditions import XI_DIM, mirror_xi
 
 __all__ = ["STD_FLOOR", "PARAM_COMPONENT_NAMES", "Normalization", "split_indices", "WarmStartDataModule"]
 
@@ -89,10 +89,12 @@ class WarmStartDataModule(L.LightningDataModule):
     """xi (M, 6) and p (M, 24) raw expert pairs; serves (xi, z) float32 batches, z in unit-box coordinates.
 
     The split and the normalization are computed once, at construction; the train loader
-    reshuffles each epoch with its own generator seeded by ``seed``.
+    reshuffles each epoch with its own generator seeded by ``seed``. ``mirror`` appends the
+    mirror images of the training pairs (see WarmStartConfig.mirror_augment).
     """
 
-    def __init__(self, xi, p, bounds: ParamBounds, val_fraction: float, batch_size: int, seed: int):
+    def __init__(self, xi, p, bounds: ParamBounds, val_fraction: float, batch_size: int, seed: int,
+                 mirror: bool = False):
         super().__init__()
         xi, p = np.asarray(xi, dtype=float), np.asarray(p, dtype=float)
         if xi.ndim != 2 or xi.shape[1] != XI_DIM or len(xi) < 1:
@@ -108,6 +110,11 @@ class WarmStartDataModule(L.LightningDataModule):
             names = sorted({PARAM_COMPONENT_NAMES[j] for j in np.flatnonzero(outside.any(0))})
             raise ValueError(f"p lies outside the bounds in rows {np.flatnonzero(outside.any(1))} for {names}")
         self.train_idx, self.val_idx = split_indices(len(xi), val_fraction, seed)
+        if mirror:  # mirrored copies of the training pairs only, appended after the originals
+            m = len(xi)
+            xi = np.concatenate([xi, mirror_xi(xi[self.train_idx])])
+            p = np.concatenate([p, mirror_params(p[self.train_idx])])
+            self.train_idx = np.concatenate([self.train_idx, m + np.arange(len(self.train_idx))])
         self.normalization = Normalization.fit(xi[self.train_idx], bounds)
         z = np.clip(self.normalization.to_unit(p), 0.0, 1.0)
         self.xi, self.z = xi, z

@@ -87,7 +87,8 @@ def train_warmstart(xi, p, bounds: ParamBounds, config: WarmStartConfig, work_di
     otherwise a new run is made in ``mlflow_experiment`` (default 'warmstart') with the config
     as params. ``work_dir`` is Lightning's default_root_dir (checkpointing is off).
     """
-    data = WarmStartDataModule(xi, p, bounds, config.val_fraction, config.batch_size, config.seed)
+    data = WarmStartDataModule(xi, p, bounds, config.val_fraction, config.batch_size, config.seed,
+                               mirror=config.mirror_augment)
     logger = None
     if mlflow_tracking_uri is not None:
         from .. import tracking

@@ -68,13 +68,21 @@ class BudgetedObjective:
     fewer evaluations remain than requested, only the first ones are rolled
     out and :class:`BudgetExhausted` is raised after recording them (also
     raised at the first success when ``stop_on_success``).
+
+    ``judge_every=False`` skips the success test (the grasp retention
+    rollouts) during the search and judges only the start point and, at the
+    end, the best candidate: for runs that keep the best-found solution
+    rather than stopping at the first success.
     """
 
     def __init__(self, problem: "Problem | FunctionProblem", budget: int, stop_on_success: bool = False,
-                 desc: str = ""):
+                 desc: str = "", judge_every: bool = True):
+        if stop_on_success and not judge_every:
+            raise ValueError("stop_on_success needs judge_every=True")
         if int(budget) != budget or budget < 1:
             raise ValueError(f"budget must be a positive integer number of rollouts, got {budget!r}")
         self.problem, self.budget, self.stop_on_success = problem, int(budget), stop_on_success
+        self.judge_every = judge_every
         self.bounds: ParamBounds = problem.bounds
         self.costs: list[float] = []
         self.successes: list[bool] = []
@@ -104,7 +112,7 @@ class BudgetedObjective:
             raise BudgetExhausted
         take = min(len(z), self.remaining)
         params = self.to_params(z[:take])
-        ev = self.problem.evaluate(params)
+        ev = self.problem.evaluate(params, judge=self.judge_every or self.evaluations == 0)
         self._record(params, ev)
         if take < len(z) or self.remaining <= 0 or (self.stop_on_success and self.evals_to_success is not None):
             raise BudgetExhausted
@@ -131,6 +139,10 @@ class BudgetedObjective:
 
     def result(self, generations: list) -> RefineResult:
         self._bar.close()
+        if not self.judge_every:  # judge the kept solution once (a deterministic re-run of a counted rollout)
+            ev = self.problem.evaluate(self.best_x[None])
+            self.best_outcome = {"success": bool(ev.success[0]), "release_speed_mps": float(ev.release_speed_mps[0]),
+                                 "direction_error_deg": float(ev.direction_error_deg[0])}
         return RefineResult(
             best_x=self.best_x, best_cost=self.best_cost, success_x=self.success_x,
             evaluations=self.evaluations, evals_to_success=self.evals_to_success,

@@ -37,18 +37,19 @@ class CMAESConfig:
 
 
 def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, config: CMAESConfig = CMAESConfig(),
-                 stop_on_success: bool = False, desc: str = "CMA-ES") -> RefineResult:
+                 stop_on_success: bool = False, desc: str = "CMA-ES", judge_every: bool = True) -> RefineResult:
     """Minimize the problem's cost from ``x0`` (raw p, (d,)) with m0 = x0, C0 = I.
 
     Exactly ``budget`` rollouts at most, x0 included (pycma's own
     ``maxfevals`` can overshoot by a population, so the wrapper counts).
     With ``stop_on_success`` it stops at the first candidate that passes
-    the success test. A run that stops (pycma's own criteria) or stalls
+    the success test; ``judge_every=False`` judges only the start and the
+    final best (see :class:`BudgetedObjective`). A run that stops (pycma's own criteria) or stalls
     restarts from x0 with a fresh seed until the budget is spent.
     Deterministic for a given seed (pycma is seeded with ``seed + 1``
     because its seed 0 means "from the clock").
     """
-    objective = BudgetedObjective(problem, budget, stop_on_success, desc)
+    objective = BudgetedObjective(problem, budget, stop_on_success, desc, judge_every)
     z0 = objective.to_unit(np.asarray(x0, dtype=float))
     generations = []
     try:

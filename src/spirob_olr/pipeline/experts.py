@@ -33,12 +33,16 @@ def expert_dataset(records: Sequence[dict]) -> tuple[np.ndarray, np.ndarray]:
 
 
 def summarize(records: Sequence[dict]) -> dict[str, float]:
-    """Deterministic summary (no wall times): success rate and evaluation statistics."""
-    wins = [r["evals_to_success"] for r in records if r["success"]]
+    """Deterministic summary (no wall times): success of the kept solutions, evaluation statistics.
+
+    Evaluations to success exist only for runs that stop at the first success.
+    """
+    successes = sum(bool(r["success"]) for r in records)
+    wins = [r["evals_to_success"] for r in records if r["success"] and r["evals_to_success"] is not None]
     return {
         "n": len(records),
-        "successes": len(wins),
-        "success_rate": len(wins) / max(1, len(records)),
+        "successes": successes,
+        "success_rate": successes / max(1, len(records)),
         "median_evals_to_success": float(np.median(wins)) if wins else None,
         "p90_evals_to_success": float(np.percentile(wins, 90)) if wins else None,
         "mean_best_cost": float(np.mean([r["best_cost"] for r in records])),

@@ -31,7 +31,8 @@ def cmaes_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, s
     """CMA-ES on one condition from ``x0`` (default: the neutral start); returns its record.
 
     ``cost_overrides`` replace objective weights (the ablations). The record
-    holds the condition, the best and the first successful p, the start
+    holds the condition, the kept p (first success when stopping there,
+    else the best found) and the best p, the start
     point's outcome (for a warm start: the NN prediction executed directly),
     evaluations, evaluations to first success and wall time.
     """
@@ -42,10 +43,15 @@ def cmaes_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, s
     problem = problem_from_cfg(cfg, engine, cond)
     start = time.perf_counter()
     x_start = neutral_p() if x0 is None else np.asarray(x0, dtype=float)
+    # stopping at the first success keeps that candidate; a full-budget run keeps the best found
+    # (the paper's p^CMA) and judges only it
     res = refine_cmaes(problem, x_start, int(budget), int(seed), cmaes_from_cfg(cfg), stop_on_success,
-                       desc=cond.condition_id)
+                       desc=cond.condition_id, judge_every=stop_on_success)
     wall = time.perf_counter() - start
-    solution = res.success_x if res.success_x is not None else res.best_x
+    if stop_on_success:
+        solution, success = (res.success_x if res.success else res.best_x), res.success
+    else:
+        solution, success = res.best_x, res.best_outcome["success"]
     return {
         "condition_id": cond.condition_id,
         "condition": cond.to_dict(),
@@ -53,7 +59,7 @@ def cmaes_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, s
         "p": solution.tolist(),
         "best_p": res.best_x.tolist(),
         "best_cost": res.best_cost,
-        "success": res.success,
+        "success": bool(success),
         "evaluations": res.evaluations,
         "evals_to_success": res.evals_to_success,
         "start_p": x_start.tolist(),
