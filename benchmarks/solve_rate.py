@@ -33,7 +33,7 @@ def main() -> None:
     parser.add_argument("--grasps", type=int, default=10)
     parser.add_argument("--throws", type=int, default=5, help="positions per throw setting")
     parser.add_argument("--grasp-budget", type=int, default=1500)
-    parser.add_argument("--throw-budget", type=int, default=1500)
+    parser.add_argument("--throw-budget", type=int, default=3000)
     parser.add_argument("--seed", type=int, default=2024, help="seed of the sampled positions")
     parser.add_argument("--out", help="write per-condition results as JSON")
     args, overrides = parser.parse_known_args()
