@@ -2,8 +2,9 @@
 
 A killed stage loses nothing: every condition's record is written atomically
 as soon as it finishes, and a rerun skips the conditions whose file exists
-with the same fingerprint (a hash of everything that determines the result),
-so stale files from another configuration are recomputed, never reused.
+with the same fingerprint (a hash of the configuration, the job's inputs and
+the package's source code), so stale files from another configuration or
+another version of the code are recomputed, never reused.
 
 joblib runs the jobs with the backend from the config: ``loky`` (processes
 on this machine), or ``dask`` on a cluster (a LocalCluster when no scheduler
@@ -36,6 +37,17 @@ def fingerprint(*parts: Any) -> str:
     """Stable short hash of JSON-serializable parts."""
     blob = json.dumps(parts, sort_keys=True, default=str).encode()
     return hashlib.sha256(blob).hexdigest()[:16]
+
+
+@functools.lru_cache(maxsize=1)
+def source_fingerprint() -> str:
+    """Hash of every Python file of the spirob_olr package (a code change invalidates results)."""
+    package = Path(__file__).resolve().parents[1]
+    digest = hashlib.sha256()
+    for path in sorted(package.rglob("*.py")):
+        digest.update(str(path.relative_to(package)).encode())
+        digest.update(path.read_bytes())
+    return digest.hexdigest()[:16]
 
 
 def jsonable(data: Any) -> Any:
@@ -111,11 +123,11 @@ def run_conditions(
     """Run ``job(**kwargs)`` for each ``(condition_id, kwargs)`` not already done; return all records in order.
 
     ``key_parts`` (the config that determines the results) enters every
-    record's fingerprint together with its kwargs.
+    record's fingerprint together with its kwargs and the package source.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
-    keys = {cid: fingerprint(key_parts, kwargs) for cid, kwargs in items}
+    keys = {cid: fingerprint(key_parts, kwargs, source_fingerprint()) for cid, kwargs in items}
     done: dict[str, dict] = {}
     for cid, _ in items:
         path = out_dir / f"{cid}.json"
