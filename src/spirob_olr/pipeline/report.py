@@ -67,9 +67,9 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         f"- NN prediction executed directly, without refinement: {refine['nn_direct_successes']}/{n} "
         f"({_pct(refine['nn_direct_success_rate'])}); mean cost {refine['nn_direct_mean_cost']:.3f} "
         f"(refined: {refine['refined_mean_best_cost']:.3f}).",
-        f"- Experts (CMA-ES from the neutral start, budget {budgets['expert']} rollouts): "
-        f"{experts['successes']}/{experts['n']} succeeded; median rollouts to success "
-        f"{_num(experts['median_evals_to_success'])}.",
+        f"- Experts (CMA-ES from the neutral start, {budgets['expert']} rollouts each, the best found kept as "
+        f"p^CMA): {experts['successes']}/{experts['n']} kept solutions pass the success test; all "
+        f"{experts['n']} are used for training.",
         f"- Refinement budget: {budgets['refine']} rollouts per test condition (the NN prediction counts as the "
         "first); stop at the first success.",
         f"- Warm-start validation error (unit-box MAE over all 24 parameters): "
