@@ -79,3 +79,38 @@ def test_judge_only_the_start_and_the_final_best():
     with pytest.raises(ValueError, match="judge_every"):
         refine_cmaes(FunctionProblem(fn, BOX), np.zeros(D), budget=10, seed=0, stop_on_success=True,
                      judge_every=False)
+
+
+# --- baseline refiners (DE, Nelder-Mead, SPSA) on the same known functions --------------
+
+from spirob_olr.optim import refine_de, refine_nelder_mead, refine_spsa  # noqa: E402
+
+BASELINES = [refine_de, refine_nelder_mead, refine_spsa]
+
+
+@pytest.mark.parametrize("method", BASELINES, ids=lambda m: m.__name__)
+@pytest.mark.parametrize("fn", [sphere, nonsmooth])
+@pytest.mark.parametrize("budget", [97, 400])
+def test_baselines_improve_on_the_start_and_never_exceed_the_budget(method, fn, budget):
+    x0 = np.zeros(D)
+    res = method(FunctionProblem(fn, BOX), x0, budget=budget, seed=2)
+    assert res.evaluations == budget == len(res.costs)
+    assert res.costs[0] == pytest.approx(fn(x0[None])[0])  # the start point is evaluation 1
+    assert res.best_cost < res.costs[0]
+    assert BOX.contains(res.best_x)
+
+
+@pytest.mark.parametrize("method", BASELINES, ids=lambda m: m.__name__)
+def test_baselines_are_deterministic_and_stop_on_success(method):
+    a = method(FunctionProblem(sphere, BOX), np.zeros(D), budget=120, seed=5)
+    b = method(FunctionProblem(sphere, BOX), np.zeros(D), budget=120, seed=5)
+    np.testing.assert_array_equal(a.costs, b.costs)
+    start = sphere(np.zeros((1, D)))[0]
+    res = method(FunctionProblem(sphere, BOX, success_below=0.9 * start), np.zeros(D), budget=2000, seed=0,
+                 stop_on_success=True)
+    assert res.success and res.evaluations < 2000
+
+
+def test_baseline_scale_is_validated():
+    with pytest.raises(ValueError, match="scale"):
+        refine_de(FunctionProblem(sphere, BOX), np.zeros(D), budget=10, seed=0, scale=0.0)

@@ -80,3 +80,15 @@ def test_solve_command_writes_solution_commands_and_figure(tmp_path):
     np.testing.assert_allclose(np.diff(table[:, 0]), 0.01)
     assert ((table[:, 1:] >= 0) & (table[:, 1:] <= 1)).all()
     assert (out / "solve.png").stat().st_size > 10_000
+
+
+@pytest.mark.parametrize("method", ["refine_cmaes", "refine_de", "refine_nelder_mead", "refine_spsa"])
+def test_every_refiner_runs_on_the_real_problem_within_budget(engine, method):
+    import spirob_olr.optim as optim
+
+    refine = getattr(optim, method)
+    problem = Problem(engine, TaskCondition.grasp(*PROBE_OBJECT), DEFAULT_BOUNDS)
+    res = refine(problem, neutral_p(), budget=34, seed=0)
+    assert res.evaluations == 34 and np.isfinite(res.costs).all()
+    assert res.costs[0] == pytest.approx(problem.evaluate(neutral_p()[None]).cost[0])
+    assert res.best_cost <= res.costs[0]
