@@ -18,7 +18,7 @@ import hashlib
 import json
 import math
 from dataclasses import asdict, dataclass
-from typing import Optional, Sequence
+from typing import Optional
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt
