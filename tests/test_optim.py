@@ -114,3 +114,17 @@ def test_baselines_are_deterministic_and_stop_on_success(method):
 def test_baseline_scale_is_validated():
     with pytest.raises(ValueError, match="scale"):
         refine_de(FunctionProblem(sphere, BOX), np.zeros(D), budget=10, seed=0, scale=0.0)
+
+
+def test_ws_cmaes_uses_good_source_solutions():
+    """Warm-started from solutions near the optimum, WS-CMA-ES beats a cold start with the same budget."""
+    from spirob_olr.optim import refine_ws_cmaes
+
+    rng = np.random.default_rng(0)
+    sources = np.clip(SHIFT + 0.05 * rng.standard_normal((40, D)), -1, 1)
+    x0 = np.zeros(D)
+    warm = refine_ws_cmaes(FunctionProblem(sphere, BOX), x0, budget=150, seed=1, source_x=sources,
+                           source_costs=sphere(sources))
+    cold = refine_cmaes(FunctionProblem(sphere, BOX), x0, budget=150, seed=1)
+    assert warm.evaluations == 150 and warm.costs[0] == pytest.approx(sphere(x0[None])[0])
+    assert warm.best_cost < 0.5 * cold.best_cost

@@ -14,7 +14,7 @@ from scipy.optimize import differential_evolution, minimize
 from ..problem import Problem
 from .base import BudgetedObjective, BudgetExhausted, RefineResult
 
-__all__ = ["refine_de", "refine_nelder_mead", "refine_spsa"]
+__all__ = ["refine_de", "refine_nelder_mead", "refine_spsa", "refine_ws_cmaes"]
 
 
 def _check_scale(scale: float) -> None:
@@ -94,6 +94,35 @@ def refine_spsa(problem: Problem, x0: np.ndarray, budget: int, seed: int, scale:
                 norm = np.abs(grad).max()
                 a = 0.1 * scale * (big_a + 1) ** alpha / norm if norm > 0 else scale
             z = np.clip(z - a / (k + 1 + big_a) ** alpha * grad, 0.0, 1.0)
+    except BudgetExhausted:
+        pass
+    return objective.result([])
+
+
+def refine_ws_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, source_x: np.ndarray,
+                    source_costs: np.ndarray, popsize: int = 16, gamma: float = 0.1, alpha: float = 0.1,
+                    stop_on_success: bool = False, desc: str = "WS-CMA-ES") -> RefineResult:
+    """Warm-starting CMA-ES (Nomura et al. 2021, the ``cmaes`` package) from earlier tasks' solutions.
+
+    The initial mean, step size and covariance come from the best ``gamma``
+    fraction of ``source_x`` ((n, d) raw p, e.g. the expert dataset) with
+    their ``source_costs`` ((n,)), instead of the NN prediction. ``x0`` is
+    still rolled out first (evaluation 1), so every method's record starts
+    from the same point; each population is one batched rollout.
+    """
+    from cmaes import CMA, get_warm_start_mgd
+
+    objective = BudgetedObjective(problem, budget, stop_on_success, desc)
+    sources = objective.to_unit(np.asarray(source_x, dtype=float))
+    mean, sigma, cov = get_warm_start_mgd(list(zip(sources, np.asarray(source_costs, dtype=float))), gamma, alpha)
+    es = CMA(mean=np.clip(mean, 0.0, 1.0), sigma=sigma, cov=cov, bounds=np.tile([0.0, 1.0], (sources.shape[1], 1)),
+             seed=int(seed), population_size=int(popsize))
+    try:
+        objective(objective.to_unit(np.asarray(x0, dtype=float))[None])
+        while not es.should_stop():
+            candidates = np.array([es.ask() for _ in range(es.population_size)])
+            costs = objective(candidates)
+            es.tell(list(zip(candidates, costs)))
     except BudgetExhausted:
         pass
     return objective.result([])
