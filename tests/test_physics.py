@@ -8,6 +8,8 @@ import pytest
 from hypothesis import HealthCheck, given, settings
 from hypothesis import strategies as st
 
+from spirob_olr.objectives import a_wrap
+from spirob_olr.pipeline.physics import ramp_commands
 from spirob_olr.robot import ObstacleSpec, SceneSpec, SimOptions, SpiralDesign
 from spirob_olr.sim import RolloutEngine
 
@@ -23,19 +25,11 @@ def engine():
 
 def ramp(engine, duration_s, left=1.0, right=0.0, horizon_s=HORIZON_S):
     """(nstep, 2) commands ramping linearly from 0 to (left, right) over duration_s."""
-    t = np.arange(engine.nstep_for(horizon_s)) * engine.timestep
-    frac = np.clip(t / duration_s, 0.0, 1.0)[:, None]
-    return frac * np.array([left, right])
+    return ramp_commands(engine, horizon_s, duration_s, left, right)
 
 
 def constant(engine, left, right, horizon_s=HORIZON_S):
     return np.tile([left, right], (engine.nstep_for(horizon_s), 1)).astype(float)
-
-
-def tip_sweep(traj, b=0):
-    rel = traj.tip[b] - traj.object_pos[b]
-    angle = np.unwrap(np.arctan2(rel[:, 1], rel[:, 0]))
-    return angle[-1] - angle[0]
 
 
 def test_left_pull_curls_left_right_pull_curls_right(engine):
@@ -92,7 +86,7 @@ def test_joint_limits_hold_under_maximal_command(engine):
 def test_ramp_command_wraps_the_tip_around_an_object(engine):
     traj = engine.run(ramp(engine, 2.0, 1.0, 0.0)[None], GRASP_OBJECT)
     assert not traj.diverged[0]
-    assert tip_sweep(traj) > 2 * np.pi
+    assert a_wrap(traj.tip, traj.object_pos, upto=-1)[0] > 2 * np.pi
     # the object ends enclosed, touching several units at once
     assert traj.unit_contact[0, -1].sum() >= 3
 

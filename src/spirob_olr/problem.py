@@ -13,7 +13,7 @@ import numpy as np
 from .actuation import PHASE_WIDTH, ParamBounds, tendon_commands
 from .conditions import TaskCondition
 from .objectives import (ObjectiveWeights, find_release, grasp_cost, release_direction_error_deg,
-                         release_velocity_of, throw_cost, throw_success)
+                         throw_cost, throw_success, v_rel)
 from .sim.engine import RolloutEngine, Trajectory
 from .success import GraspSuccessSpec, grasp_success
 
@@ -92,8 +92,8 @@ class Problem:
         nan = np.full(n, np.nan)
         if self.condition.is_throw:
             d_des, v_min = np.asarray(self.condition.direction), self.condition.v_min_mps
-            v = release_velocity_of(traj)
             _, t_plus = find_release(traj.contact)
+            v = np.where(traj.diverged[:, None], np.nan, v_rel(traj.object_vel, t_plus))
             return Evaluation(
                 cost=throw_cost(traj, d_des, v_min, self.weights),
                 success=throw_success(v, d_des, v_min, self.max_direction_error_deg) & ~traj.diverged,

@@ -7,6 +7,7 @@ from typing import Any
 
 import numpy as np
 
+from ..objectives import a_wrap
 from ..robot.mjcf import SceneSpec
 from ..sim.engine import RolloutEngine, Trajectory
 
@@ -18,13 +19,6 @@ def ramp_commands(engine: RolloutEngine, horizon_s: float, duration_s: float, le
     """(nstep, 2) commands ramping linearly from 0 to (left, right) over ``duration_s``."""
     t = np.arange(engine.nstep_for(horizon_s)) * engine.timestep
     return np.clip(t / duration_s, 0.0, 1.0)[:, None] * np.array([left, right])
-
-
-def tip_sweep_rad(traj: Trajectory) -> np.ndarray:
-    """(nbatch,) signed tip sweep about the moving object centre over the whole rollout."""
-    rel = traj.tip - traj.object_pos
-    angle = np.unwrap(np.arctan2(rel[..., 1], rel[..., 0]), axis=1)
-    return angle[:, -1] - angle[:, 0]
 
 
 def physics_card(scene: SceneSpec, horizon_s: float, nthread: int) -> tuple[dict[str, Any], Trajectory]:
@@ -58,7 +52,7 @@ def physics_card(scene: SceneSpec, horizon_s: float, nthread: int) -> tuple[dict
         "full_curl_tip_z_m": float(curl.tip[0, -1, 1]),
         "full_curl_total_angle_deg": float(np.degrees(curl.joint_angle[0, -1].sum())),
         "joint_limit_excess_deg": float(excess),
-        "ramp_grasp_tip_sweep_rad": float(tip_sweep_rad(grasp)[0]),
+        "ramp_grasp_tip_sweep_rad": float(a_wrap(grasp.tip, grasp.object_pos, upto=-1)[0]),
         "ramp_grasp_units_in_contact": int(grasp.unit_contact[0, -1].sum()),
         "timestep_tip_deviation_mm": deviation_mm("tip"),
         "timestep_object_deviation_mm": deviation_mm("object_pos"),
