@@ -56,6 +56,7 @@ success:
   push_duration_s: 0.5
   max_push_displacement_m: 0.015
   max_direction_error_deg: 5.0
+  verify_timestep_divisor: 2
 actuation:
   phase_width: 0.04
   bounds:

@@ -41,7 +41,8 @@ def bounds_from_cfg(cfg: Mapping[str, Any]) -> ParamBounds:
 
 
 def grasp_spec_from_cfg(cfg: Mapping[str, Any]) -> GraspSuccessSpec:
-    values = {k: v for k, v in cfg["success"].items() if k != "max_direction_error_deg"}
+    values = {k: v for k, v in cfg["success"].items()
+              if k not in ("max_direction_error_deg", "verify_timestep_divisor")}
     return from_mapping(GraspSuccessSpec, values, "success")
 
 
@@ -70,7 +71,8 @@ def problem_from_cfg(cfg: Mapping[str, Any], engine, condition: TaskCondition) -
                    weights=weights_from_cfg(cfg), grasp_spec=grasp_spec_from_cfg(cfg),
                    horizon_s=float(cfg["horizon_s"]),
                    max_direction_error_deg=float(cfg["success"]["max_direction_error_deg"]),
-                   phase_width=float(cfg["actuation"]["phase_width"]))
+                   phase_width=float(cfg["actuation"]["phase_width"]),
+                   verify_timestep_divisor=int(cfg["success"].get("verify_timestep_divisor", 1)))
 
 
 def workspace_from_cfg(cfg: Mapping[str, Any]) -> Workspace:

@@ -6,6 +6,7 @@ and one budget accounting (one rollout = one evaluation).
 
 from __future__ import annotations
 
+import dataclasses
 from dataclasses import dataclass, field
 
 import numpy as np
@@ -54,6 +55,12 @@ class Problem:
         horizon_s: control horizon T (s).
         max_direction_error_deg: throw success threshold.
         phase_width: transition width of g(t)'s phase functions.
+        verify_timestep_divisor: a candidate that passes its success test is
+            re-simulated at ``timestep / verify_timestep_divisor`` and counts
+            as a success only if it passes there too (1 = no re-check). A
+            success that exists only at one timestep is a numerical artefact,
+            not a solution; the re-check costs one finer rollout per passing
+            candidate and is not counted as an evaluation.
     """
 
     engine: RolloutEngine
@@ -64,8 +71,12 @@ class Problem:
     horizon_s: float = 3.5
     max_direction_error_deg: float = 5.0
     phase_width: float = PHASE_WIDTH
+    verify_timestep_divisor: int = 1
 
     def __post_init__(self) -> None:
+        if int(self.verify_timestep_divisor) != self.verify_timestep_divisor or self.verify_timestep_divisor < 1:
+            raise ValueError(f"success.verify_timestep_divisor must be a positive integer, got "
+                             f"{self.verify_timestep_divisor!r}")
         self.times = np.arange(self.engine.nstep_for(self.horizon_s)) * self.engine.timestep
 
     @property
@@ -84,8 +95,22 @@ class Problem:
         return self.engine.run(self.commands(params), self.object_xz, self.condition.obstacle)
 
     def evaluate(self, params: np.ndarray, judge: bool = True) -> Evaluation:
-        """Roll out ``params`` (nbatch, 24) and score them; ``judge=False`` skips success tests."""
-        return self.score(self.rollout(params), judge)
+        """Roll out ``params`` (nbatch, 24) and score them; ``judge=False`` skips success tests.
+
+        Successes are confirmed at the finer verification timestep (see
+        ``verify_timestep_divisor``); costs and release figures are those of
+        the default timestep.
+        """
+        params = np.atleast_2d(params)
+        ev = self.score(self.rollout(params), judge)
+        if judge and self.verify_timestep_divisor > 1 and ev.success.any():
+            idx = np.flatnonzero(ev.success)
+            fine = dataclasses.replace(self, engine=self.engine.finer(self.verify_timestep_divisor),
+                                       verify_timestep_divisor=1)
+            success = ev.success.copy()
+            success[idx] = fine.evaluate(params[idx]).success
+            ev = dataclasses.replace(ev, success=success)
+        return ev
 
     def score(self, traj: Trajectory, judge: bool = True) -> Evaluation:
         n = traj.nbatch

@@ -8,6 +8,7 @@ and returns a :class:`Trajectory` of numpy arrays in the x-z task plane.
 from __future__ import annotations
 
 import copy
+import dataclasses
 from dataclasses import dataclass
 from typing import Optional
 
@@ -116,6 +117,18 @@ class RolloutEngine:
     @property
     def timestep(self) -> float:
         return float(self.model.opt.timestep)
+
+    def finer(self, divisor: int) -> "RolloutEngine":
+        """An engine of the same scene at ``timestep / divisor`` (built once, then cached on this engine)."""
+        if int(divisor) != divisor or divisor < 1:
+            raise ValueError(f"timestep divisor must be a positive integer, got {divisor!r}")
+        if divisor == 1:
+            return self
+        cache = self.__dict__.setdefault("_finer", {})
+        if divisor not in cache:
+            sim = dataclasses.replace(self.scene.sim, timestep_s=self.scene.sim.timestep_s / divisor)
+            cache[divisor] = RolloutEngine(dataclasses.replace(self.scene, sim=sim), self.nthread)
+        return cache[divisor]
 
     def nstep_for(self, horizon_s: float) -> int:
         """Number of physics steps covering ``horizon_s`` seconds."""
