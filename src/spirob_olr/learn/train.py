@@ -7,7 +7,7 @@ import os
 import sys
 import time
 import warnings
-from dataclasses import asdict, dataclass
+from dataclasses import asdict, dataclass, field
 from pathlib import Path
 
 import lightning as L
@@ -27,11 +27,40 @@ DEFAULT_EXPERIMENT = "warmstart"
 
 @dataclass(frozen=True)
 class TrainResult:
-    """model: the trained predictor (eval mode); metrics: see :func:`train_warmstart`; train_time_s: fit wall time."""
+    """model: the trained predictor (eval mode); metrics: see :func:`train_warmstart`; train_time_s: fit wall time.
+
+    history: per-epoch curves, plain lists of floats (JSON-ready): ``epoch`` (1, 2, ..., epochs run),
+    ``train_loss`` (mean unit-box MSE over the epoch's training batches, weights changing within the
+    epoch) and ``val_loss`` (unit-box MSE on the validation pairs after the epoch); ``val_loss`` is
+    left out when there is no validation pair (M = 1), so the lists hold no NaN.
+    """
 
     model: WarmStartModel
     metrics: dict[str, float]
     train_time_s: float
+    history: dict[str, list[float]] = field(default_factory=dict)
+
+
+class _EpochHistory(L.Callback):
+    """Copies the epoch-level train_loss / val_loss that the model logs into plain lists.
+
+    Read-only: it only reads ``trainer.callback_metrics``, so training is bit-identical with or
+    without it. on_train_epoch_end runs after the epoch's validation loop, so both are the
+    values of the same epoch.
+    """
+
+    def __init__(self) -> None:
+        self.history: dict[str, list[float]] = {"epoch": [], "train_loss": [], "val_loss": []}
+
+    def on_train_epoch_end(self, trainer, pl_module) -> None:
+        metrics = trainer.callback_metrics
+        self.history["epoch"].append(trainer.current_epoch + 1)
+        for key in ("train_loss", "val_loss"):
+            if key in metrics:
+                self.history[key].append(float(metrics[key]))
+
+    def result(self) -> dict[str, list[float]]:
+        return {k: list(v) for k, v in self.history.items() if v}
 
 
 class _BatchedMLFlowLogger(MLFlowLogger):
@@ -81,7 +110,8 @@ def train_warmstart(xi, p, bounds: ParamBounds, config: WarmStartConfig, work_di
     Returned (and, with a tracking URI, logged) metrics, losses and MAEs in unit-box units:
     train_loss, val_loss, val_mae, val_mae_<name> for every PARAM_LAYOUT name (computed with the
     final weights; the val ones are NaN when M = 1 leaves no validation pair), n_train, n_val,
-    train_time_s. Per-epoch train_loss/val_loss curves are logged too.
+    train_time_s. Per-epoch train_loss/val_loss curves are logged too, and returned in
+    ``TrainResult.history`` (see :class:`TrainResult`).
 
     MLflow: with ``mlflow_run_id`` the metrics go into that existing run, which stays open;
     otherwise a new run is made in ``mlflow_experiment`` (default 'warmstart') with the config
@@ -108,11 +138,12 @@ def train_warmstart(xi, p, bounds: ParamBounds, config: WarmStartConfig, work_di
         L.seed_everything(config.seed, workers=True, verbose=False)
         model = WarmStartModel(config, data.normalization)
         model.set_output_bias(data.z[data.train_idx].mean(axis=0))
+        history = _EpochHistory()
         trainer = L.Trainer(
             max_epochs=config.max_epochs, deterministic=True, accelerator="cpu", devices=1,
             enable_progress_bar=sys.stderr.isatty() and not os.environ.get("CI"), enable_model_summary=False,
             log_every_n_steps=1, default_root_dir=str(work_dir), enable_checkpointing=False, logger=logger or False,
-            num_sanity_val_steps=0, limit_val_batches=None if len(data.val_idx) else 0)
+            num_sanity_val_steps=0, limit_val_batches=None if len(data.val_idx) else 0, callbacks=[history])
         with warnings.catch_warnings():
             warnings.filterwarnings("ignore", message=".*does not have many workers.*")  # in-memory tensors
             start = time.perf_counter()
@@ -128,4 +159,4 @@ def train_warmstart(xi, p, bounds: ParamBounds, config: WarmStartConfig, work_di
     if logger is not None:
         logger.log_metrics(metrics, step=trainer.global_step)
         logger.flush()
-    return TrainResult(model, metrics, train_time_s)
+    return TrainResult(model, metrics, train_time_s, history.result())
