@@ -29,8 +29,8 @@ DEFAULT_EXPERIMENT = "warmstart"
 class TrainResult:
     """model: the trained predictor (eval mode); metrics: see :func:`train_warmstart`; train_time_s: fit wall time.
 
-    history: per-epoch curves, plain lists of floats (JSON-ready): ``epoch`` (1, 2, ..., epochs run),
-    ``train_loss`` (mean unit-box MSE over the epoch's training batches, weights changing within the
+    history: per-epoch curves as plain JSON-ready lists: ``epoch`` (ints 1, 2, ..., epochs run),
+    ``train_loss`` (floats: mean unit-box MSE over the epoch's training batches, weights changing within the
     epoch) and ``val_loss`` (unit-box MSE on the validation pairs after the epoch); ``val_loss`` is
     left out when there is no validation pair (M = 1), so the lists hold no NaN.
     """
