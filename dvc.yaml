@@ -23,54 +23,111 @@ stages:
   sample_conditions:
     cmd: python stages/sample_conditions.py
     deps: [stages/sample_conditions.py, src/spirob_olr/conditions.py, src/spirob_olr/robot, src/spirob_olr/sim,
-           src/spirob_olr/pipeline/sampling.py, src/spirob_olr/viz/workspace.py]
-    params: [robot, object, sim, workspace, profile.grasp, parallel.nthread]
+           src/spirob_olr/pipeline/sampling.py, src/spirob_olr/pipeline/settings.py, src/spirob_olr/viz/workspace.py]
+    params: [robot, object, sim, workspace, settings, profile.settings, profile.grasp, profile.throw, parallel.nthread]
     outs: [data/conditions]
     metrics:
       - metrics/conditions.json: {cache: false}
 
+  # one entry per setting of the profile (grasp, throw135, throw45, throw90):
+  # `dvc repro generate_experts@throw90` runs one
   generate_experts:
-    cmd: python stages/generate_experts.py
-    deps: [stages/generate_experts.py, data/conditions/grasp/train.json, src/spirob_olr/pipeline/experts.py,
-           src/spirob_olr/robot, src/spirob_olr/sim, src/spirob_olr/actuation.py, src/spirob_olr/objectives.py,
-           src/spirob_olr/success.py, src/spirob_olr/problem.py, src/spirob_olr/conditions.py, src/spirob_olr/optim,
-           src/spirob_olr/config.py, src/spirob_olr/pipeline/jobs.py, src/spirob_olr/pipeline/parallel.py]
-    params: [robot, object, sim, objective, success, actuation, optimizer, horizon_s, seed,
-             profile.expert_budget, profile.expert_stop_on_success, parallel]
-    outs:
-      - data/experts/grasp: {persist: true}
-    metrics:
-      - metrics/experts_grasp.json: {cache: false}
-      - metrics/timing/experts_grasp.json: {cache: false}
+    foreach: ${profile.settings}
+    do:
+      cmd: python stages/generate_experts.py ${item}
+      deps:
+        - stages/generate_experts.py
+        - data/conditions/${item}/train.json
+        - src/spirob_olr/pipeline/experts.py
+        - src/spirob_olr/robot
+        - src/spirob_olr/sim
+        - src/spirob_olr/actuation.py
+        - src/spirob_olr/objectives.py
+        - src/spirob_olr/success.py
+        - src/spirob_olr/problem.py
+        - src/spirob_olr/conditions.py
+        - src/spirob_olr/optim
+        - src/spirob_olr/config.py
+        - src/spirob_olr/pipeline/jobs.py
+        - src/spirob_olr/pipeline/parallel.py
+        - src/spirob_olr/pipeline/settings.py
+      params:
+        - robot
+        - object
+        - sim
+        - objective
+        - success
+        - actuation
+        - optimizer
+        - horizon_s
+        - seed
+        - settings.${item}
+        - profile.grasp
+        - profile.throw
+        - profile.expert_stop_on_success
+        - parallel
+      outs:
+        - data/experts/${item}: {persist: true}
+      metrics:
+        - metrics/experts/${item}.json: {cache: false}
+        - metrics/timing/experts/${item}.json: {cache: false}
 
   train_warmstart:
     cmd: python stages/train_warmstart.py
-    deps: [stages/train_warmstart.py, data/experts/grasp, src/spirob_olr/learn, src/spirob_olr/pipeline/experts.py]
-    params: [model, actuation]
+    deps: [stages/train_warmstart.py, data/experts, src/spirob_olr/learn, src/spirob_olr/pipeline/experts.py]
+    params: [model, actuation, profile.settings]
     outs: [models/warmstart]
     metrics:
       - metrics/warmstart.json: {cache: false}
       - metrics/timing/warmstart.json: {cache: false}
 
   refine_eval:
-    cmd: python stages/refine_eval.py
-    deps: [stages/refine_eval.py, data/conditions/grasp/test.json, models/warmstart, src/spirob_olr/learn,
-           src/spirob_olr/pipeline/refine.py,
-           src/spirob_olr/robot, src/spirob_olr/sim, src/spirob_olr/actuation.py, src/spirob_olr/objectives.py,
-           src/spirob_olr/success.py, src/spirob_olr/problem.py, src/spirob_olr/conditions.py, src/spirob_olr/optim,
-           src/spirob_olr/config.py, src/spirob_olr/pipeline/jobs.py, src/spirob_olr/pipeline/parallel.py]
-    params: [robot, object, sim, objective, success, actuation, optimizer, horizon_s, seed,
-             profile.refine_budget, parallel]
-    outs:
-      - results/refine_eval/grasp: {persist: true}
-    metrics:
-      - metrics/refine_grasp.json: {cache: false}
-      - metrics/timing/refine_grasp.json: {cache: false}
+    foreach: ${profile.settings}
+    do:
+      cmd: python stages/refine_eval.py ${item}
+      deps:
+        - stages/refine_eval.py
+        - data/conditions/${item}/test.json
+        - models/warmstart
+        - src/spirob_olr/learn
+        - src/spirob_olr/pipeline/refine.py
+        - src/spirob_olr/robot
+        - src/spirob_olr/sim
+        - src/spirob_olr/actuation.py
+        - src/spirob_olr/objectives.py
+        - src/spirob_olr/success.py
+        - src/spirob_olr/problem.py
+        - src/spirob_olr/conditions.py
+        - src/spirob_olr/optim
+        - src/spirob_olr/config.py
+        - src/spirob_olr/pipeline/jobs.py
+        - src/spirob_olr/pipeline/parallel.py
+        - src/spirob_olr/pipeline/settings.py
+      params:
+        - robot
+        - object
+        - sim
+        - objective
+        - success
+        - actuation
+        - optimizer
+        - horizon_s
+        - seed
+        - settings.${item}
+        - profile.grasp
+        - profile.throw
+        - parallel
+      outs:
+        - results/refine_eval/${item}/cmaes: {persist: true}
+      metrics:
+        - metrics/refine/${item}.json: {cache: false}
+        - metrics/timing/refine/${item}.json: {cache: false}
 
   report:
     cmd: python stages/report.py
-    deps: [stages/report.py, src/spirob_olr/pipeline/report.py, metrics/conditions.json,
-           metrics/experts_grasp.json, metrics/warmstart.json, metrics/refine_grasp.json]
-    params: [profile]
+    deps: [stages/report.py, src/spirob_olr/pipeline/report.py, metrics/conditions.json, metrics/experts,
+           metrics/warmstart.json, metrics/refine]
+    params: [profile, settings]
     outs:
       - reports/grasp.md: {cache: false}
+      - reports/throw.md: {cache: false}

@@ -56,7 +56,7 @@ success:
   push_duration_s: 0.5
   max_push_displacement_m: 0.015
   max_direction_error_deg: 5.0
-  verify_timestep_divisor: 2
+  verify_timestep_divisor: 4
 actuation:
   phase_width: 0.04
   bounds:
@@ -111,14 +111,26 @@ model:
   mirror_augment: true
 profile:
   name: quick
+  settings:
+  - grasp
+  - throw135
+  - throw45
+  - throw90
   grasp:
     n_train: 24
     n_test: 40
     train_seed: 1
     test_seed: 2
-  expert_budget: 1000
+    expert_budget: 1000
+    refine_budget: 1000
+  throw:
+    n_train: 5
+    n_test: 10
+    train_seed: 3
+    test_seed: 4
+    expert_budget: 1500
+    refine_budget: 1500
   expert_stop_on_success: false
-  refine_budget: 1000
 tracking:
   store: mlflow.db
   experiment: spirob-olr
@@ -133,6 +145,21 @@ solve:
   x_m: -0.04
   z_m: 0.4
   out: outputs/solve
+settings:
+  grasp:
+    task: grasp
+  throw135:
+    task: throw
+    direction_deg: 135.0
+    v_min_mps: 0.18
+  throw45:
+    task: throw
+    direction_deg: 45.0
+    v_min_mps: 0.32
+  throw90:
+    task: throw
+    direction_deg: 90.0
+    v_min_mps: 0.24
 workspace:
   x_range_m:
   - -0.228

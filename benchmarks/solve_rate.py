@@ -4,8 +4,11 @@ Seeded random grasp positions and positions for each throw setting of the
 paper (135 deg / 0.18 m/s, 45 deg / 0.32 m/s, 90 deg / 0.24 m/s), each solved
 within a stated budget (stop at the first success). Prints success counts,
 median evaluations to success and wall time, then re-runs every success at a
-4x smaller timestep: a success that only exists at the default timestep is
-not a success. Targets: >= 9/10 grasps and >= 4/5 throws per direction.
+4x and an 8x smaller timestep: a success that only exists at the default
+timestep is not a success. The success test itself already demands a pass
+at timestep / success.verify_timestep_divisor (4 by default), so the 4x
+column confirms that check and the 8x column is the independent one.
+Targets: >= 9/10 grasps and >= 4/5 throws per direction.
 
     python benchmarks/solve_rate.py [--grasps 10] [--throws 5] [--out results.json] [overrides...]
 """
@@ -40,8 +43,7 @@ def main() -> None:
     cfg = load_config(overrides)
     scene = scene_from_cfg(cfg)
     engine = RolloutEngine(scene, nthread=cfg["parallel"]["nthread"])
-    fine_scene = dataclasses.replace(scene, sim=dataclasses.replace(scene.sim, timestep_s=scene.sim.timestep_s / 4))
-    fine = RolloutEngine(fine_scene, nthread=cfg["parallel"]["nthread"])
+    fine, finer = engine.finer(4), engine.finer(8)
     reach = ReachMap.build(engine)
     units, radius = scene.design.units(), scene.object.radius_m
 
@@ -55,29 +57,37 @@ def main() -> None:
             problem = problem_from_cfg(cfg, engine, cond)
             solved = solve_condition(problem, cmaes_from_cfg(cfg), budget, cfg["seed"], stop_on_success=True)
             res = solved.refine
-            fine_ok = None
-            if res.success:
-                fine_ok = bool(problem_from_cfg(cfg, fine, cond).evaluate(res.success_x[None]).success[0])
+            fine_ok = finer_ok = None
+            if res.success:  # judged with the configured verification switched off: each timestep alone
+                fine_ok, finer_ok = (bool(dataclasses.replace(problem_from_cfg(cfg, e, cond), verify_timestep_divisor=1)
+                                          .evaluate(res.success_x[None]).success[0]) for e in (fine, finer))
             label = task if task == "grasp" else f"throw {direction:.0f}/{v_min}"
             rows.append({"setting": label, "condition_id": cond.condition_id, "x_m": cond.object_x_m,
                          "z_m": cond.object_z_m, "success": res.success, "evals_to_success": res.evals_to_success,
                          "evaluations": res.evaluations, "wall_time_s": solved.wall_time_s,
-                         "fine_timestep_success": fine_ok, "best_cost": res.best_cost})
+                         "fine_timestep_success": fine_ok, "finer_timestep_success": finer_ok,
+                         "best_cost": res.best_cost})
             r = rows[-1]
             print(f"{label:16s} ({r['x_m']:+.3f}, {r['z_m']:+.3f})  success={r['success']!s:5}  "
                   f"evals={r['evals_to_success'] or '-':>5}  {r['wall_time_s']:6.1f} s  "
-                  f"fine-dt={'-' if fine_ok is None else fine_ok}", flush=True)
+                  f"dt/4={'-' if fine_ok is None else fine_ok}  dt/8={'-' if finer_ok is None else finer_ok}",
+                  flush=True)
 
     print(f"\nbudgets: grasp {args.grasp_budget}, throw {args.throw_budget} rollouts; "
-          f"timestep {scene.sim.timestep_s * 1e3:.1f} ms (re-check at {fine_scene.sim.timestep_s * 1e3:.2f} ms)")
-    print(f"{'setting':16s} {'success':>8s} {'median evals':>13s} {'median wall s':>14s} {'still at dt/4':>14s}")
+          f"timestep {engine.timestep * 1e3:.1f} ms (re-checks at {fine.timestep * 1e3:.2f} and "
+          f"{finer.timestep * 1e3:.3f} ms); success verified at timestep / "
+          f"{cfg['success']['verify_timestep_divisor']}")
+    print(f"{'setting':16s} {'success':>8s} {'median evals':>13s} {'median wall s':>14s} {'still at dt/4':>14s} "
+          f"{'still at dt/8':>14s}")
     for label in dict.fromkeys(r["setting"] for r in rows):
         grp = [r for r in rows if r["setting"] == label]
         wins = [r for r in grp if r["success"]]
         med = np.median([r["evals_to_success"] for r in wins]) if wins else float("nan")
         wall = np.median([r["wall_time_s"] for r in grp])
         still = sum(bool(r["fine_timestep_success"]) for r in wins)
-        print(f"{label:16s} {len(wins):>4d}/{len(grp):<3d} {med:13.0f} {wall:14.1f} {still:>9d}/{len(wins)}")
+        still8 = sum(bool(r["finer_timestep_success"]) for r in wins)
+        print(f"{label:16s} {len(wins):>4d}/{len(grp):<3d} {med:13.0f} {wall:14.1f} {still:>9d}/{len(wins):<4d} "
+              f"{still8:>9d}/{len(wins)}")
     if args.out:
         with open(args.out, "w") as f:
             json.dump({"rows": rows, "overrides": overrides, "time": time.strftime("%Y-%m-%d %H:%M")}, f, indent=2)

@@ -22,6 +22,12 @@ solve:                # `spirob-olr solve`: one condition (aliases object.x, obj
   x_m: -0.04
   z_m: 0.40
   out: outputs/solve
+settings:             # the pipeline's task settings (one DVC foreach entry each; the profile picks which run)
+  grasp: {task: grasp}
+  # release directions are measured in the x-z task plane from the +x axis (90 = straight ahead, +z)
+  throw135: {task: throw, direction_deg: 135.0, v_min_mps: 0.18}  # the paper's trial 1
+  throw45: {task: throw, direction_deg: 45.0, v_min_mps: 0.32}    # trial 2
+  throw90: {task: throw, direction_deg: 90.0, v_min_mps: 0.24}    # trial 3
 workspace:            # robot-centred box of object start positions (the paper's)
   x_range_m: [-0.228, 0.227]
   z_range_m: [-0.100, 0.450]

@@ -1,9 +1,8 @@
-"""DVC stage: reach map and seeded training / test grasp conditions."""
+"""DVC stage: reach map and seeded training / test conditions of every setting of the profile."""
 
-import matplotlib.pyplot as plt
 from common import ROOT, load_params, write_json
 
-from spirob_olr.pipeline.sampling import build_reach_map, grasp_condition_sets
+from spirob_olr.pipeline.sampling import build_reach_map, condition_sets
 from spirob_olr.viz.workspace import plot_conditions
 
 
@@ -13,16 +12,17 @@ def main() -> None:
     reach = build_reach_map(cfg)
     out.mkdir(parents=True, exist_ok=True)
     reach.to_npz(out / "reach.npz")
-    sets = grasp_condition_sets(cfg, reach)
-    for name, conditions in sets.items():
-        write_json(out / "grasp" / f"{name}.json", [c.to_dict() for c in conditions])
-    fig = plot_conditions(reach, {name: c for name, c in sets.items()}, cfg["robot"]["length_m"])
-    fig.savefig(out / "grasp" / "conditions.png", dpi=110)
-    plt.close(fig)
-    write_json(ROOT / "metrics" / "conditions.json", {
-        "grasp_train": len(sets["train"]), "grasp_test": len(sets["test"]),
-        "reach_fraction_of_workspace": reach.fraction_of_workspace(),
-    })
+    counts = {}
+    for setting in cfg["profile"]["settings"]:
+        sets = condition_sets(cfg, reach, setting)
+        for name, conditions in sets.items():
+            write_json(out / setting / f"{name}.json", [c.to_dict() for c in conditions])
+        fig = plot_conditions(reach, sets, cfg["robot"]["length_m"], title=f"{setting}: object start positions")
+        fig.savefig(out / setting / "conditions.png", dpi=110)
+        fig.clf()
+        counts[setting] = {name: len(c) for name, c in sets.items()}
+    write_json(ROOT / "metrics" / "conditions.json",
+               {"settings": counts, "reach_fraction_of_workspace": reach.fraction_of_workspace()})
 
 
 if __name__ == "__main__":

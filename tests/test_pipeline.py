@@ -68,7 +68,12 @@ def test_dask_local_cluster_gives_the_same_records_as_loky(cfg, tmp_path):
 
 @pytest.mark.parametrize("override, key", [
     ("optimizer.budget=-5", "optimizer.budget"),
-    ("profile.refine_budget=0", "profile.refine_budget"),
+    ("profile.grasp.refine_budget=0", "profile.grasp.refine_budget"),
+    ("profile.throw.expert_budget=-1", "profile.throw.expert_budget"),
+    ("profile.settings=[grasp,throw7]", "throw7"),
+    ("profile.settings=[]", "profile.settings"),
+    ("settings.throw90.v_min_mps=-0.2", "settings.throw90"),
+    ("settings.throw45.task=juggle", "settings.throw45.task"),
     ("optimizer.name=adam", "optimizer.name"),
     ("profile.grasp.n_test=0", "profile.grasp.n_test"),
     ("workspace.z_range_m=[2.0,3.0]", "workspace"),
@@ -105,7 +110,10 @@ def _smoke(dst: Path) -> str:
 
 
 def _metrics(dst: Path) -> dict:
-    return {p.name: json.loads(p.read_text()) for p in sorted((dst / "metrics").glob("*.json"))}
+    """Every deterministic metrics file (wall-clock times under metrics/timing/ excluded)."""
+    root = dst / "metrics"
+    return {p.relative_to(root).as_posix(): json.loads(p.read_text()) for p in sorted(root.rglob("*.json"))
+            if p.relative_to(root).parts[0] != "timing"}
 
 
 @pytest.mark.slow
@@ -116,9 +124,16 @@ def test_smoke_pipeline_reproduces(tmp_path):
     assert "Data and pipelines are up to date" in out
     _smoke(b)
     assert _metrics(a) == _metrics(b)
-    report = (a / "reports" / "grasp.md").read_text()
-    refine = _metrics(a)["refine_grasp.json"]
-    assert f"| ours | {refine['successes']}/{refine['n']} " in report
-    assert yaml.safe_load((a / "params.yaml").read_text())["profile"]["name"] == "smoke"
+    metrics = _metrics(a)
+    params = yaml.safe_load((a / "params.yaml").read_text())
+    assert params["profile"]["name"] == "smoke" and params["profile"]["settings"] == ["grasp", "throw90"]
+    refine = metrics["refine/grasp.json"]
+    assert f"| ours | {refine['successes']}/{refine['n']} " in (a / "reports" / "grasp.md").read_text()
+    throw = metrics["refine/throw90.json"]
+    assert f"| trial 3: 90 deg | ours | {throw['successes']}/{throw['n']} " in (a / "reports" / "throw.md").read_text()
     assert (a / "mlflow.db").is_file()
-    assert len(list((a / "results" / "refine_eval" / "grasp" / "cmaes").glob("*.json"))) == refine["n"]
+    for setting, m in (("grasp", refine), ("throw90", throw)):
+        assert len(list((a / "results" / "refine_eval" / setting / "cmaes").glob("*.json"))) == m["n"]
+    # one warm-start model trained on the experts of both tasks
+    assert metrics["warmstart.json"]["n_pairs_by_task"] == {"grasp": params["profile"]["grasp"]["n_train"],
+                                                           "throw": params["profile"]["throw"]["n_train"]}

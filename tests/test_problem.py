@@ -92,3 +92,26 @@ def test_every_refiner_runs_on_the_real_problem_within_budget(engine, method):
     assert res.evaluations == 34 and np.isfinite(res.costs).all()
     assert res.costs[0] == pytest.approx(problem.evaluate(neutral_p()[None]).cost[0])
     assert res.best_cost <= res.costs[0]
+
+
+def test_a_success_counts_only_if_it_also_passes_at_the_finer_timestep(engine):
+    """success.verify_timestep_divisor: success = pass at dt AND pass at dt / k; costs stay those of dt."""
+    from spirob_olr.success import GraspSuccessSpec
+
+    cond = TaskCondition.grasp(*PROBE_OBJECT)
+    loose = GraspSuccessSpec(min_coverage_deg=60.0, min_units_in_contact=1, push_duration_s=0.1,
+                             max_push_displacement_m=0.05)  # loose, so that some candidates pass
+    rng = np.random.default_rng(0)
+    box = DEFAULT_BOUNDS
+    params = np.vstack([smooth_left_curl_p(), left_curl_p(), neutral_p(),
+                        box.lower + rng.uniform(size=(5, box.lower.size)) * (box.upper - box.lower)])
+    plain = Problem(engine, cond, box, grasp_spec=loose)
+    fine = Problem(engine.finer(4), cond, box, grasp_spec=loose)
+    verified = Problem(engine, cond, box, grasp_spec=loose, verify_timestep_divisor=4)
+    at_dt, at_fine, ev = plain.evaluate(params), fine.evaluate(params).success, verified.evaluate(params)
+    assert at_dt.success.any()  # the re-check is exercised
+    np.testing.assert_array_equal(ev.success, at_dt.success & at_fine)
+    np.testing.assert_array_equal(ev.cost, at_dt.cost)
+    assert engine.finer(4) is engine.finer(4) and engine.finer(1) is engine
+    with pytest.raises(ValueError, match="verify_timestep_divisor"):
+        Problem(engine, cond, box, verify_timestep_divisor=0)

@@ -1,11 +1,20 @@
-# The paper's protocol: 84 training and 500 test grasp positions. The paper
-# gives no CMA-ES budgets; ours are stated here.
+# The paper's protocol: 84 training and 500 test grasp positions; 10 training
+# and 100 test positions per throw direction. The paper gives no CMA-ES
+# budgets; ours are stated here.
 name: paper
+settings: [grasp, throw135, throw45, throw90]
 grasp:
   n_train: 84
   n_test: 500
   train_seed: 1
   test_seed: 2
-expert_budget: 2000
-expert_stop_on_success: false
-refine_budget: 2000
+  expert_budget: 2000
+  refine_budget: 2000
+throw:                         # per direction setting
+  n_train: 10
+  n_test: 100
+  train_seed: 3
+  test_seed: 4
+  expert_budget: 3000
+  refine_budget: 3000
+expert_stop_on_success: false  # experts keep the best solution within the budget (the paper)

@@ -1,11 +1,19 @@
 # The whole pipeline in a few minutes on 2 cores (CI runs it). Tiny: proves
-# the plumbing, not the science.
+# the plumbing, not the science. One throw setting.
 name: smoke
+settings: [grasp, throw90]
 grasp:
   n_train: 4
   n_test: 4
   train_seed: 1
   test_seed: 2
-expert_budget: 160           # CMA-ES rollouts per training condition (neutral start)
+  expert_budget: 160           # CMA-ES rollouts per training condition (neutral start)
+  refine_budget: 160           # rollouts per test condition (NN warm start included)
+throw:
+  n_train: 2
+  n_test: 2
+  train_seed: 3
+  test_seed: 4
+  expert_budget: 160
+  refine_budget: 160
 expert_stop_on_success: true
-refine_budget: 160           # rollouts per test condition (NN warm start included)

@@ -7,4 +7,4 @@ push_directions: 8
 push_duration_s: 0.5
 max_push_displacement_m: 0.015
 max_direction_error_deg: 5.0   # throw: the paper's threshold
-verify_timestep_divisor: 2     # a success must also pass at timestep / 2 (1 = off)
+verify_timestep_divisor: 4     # a success must also pass at timestep / 4 (1 = off)

@@ -51,7 +51,7 @@ ObjectSchema = _schema_of(ObjectSpec)
 SimSchema = _schema_of(SimOptions)
 ObjectiveSchema = _schema_of(ObjectiveWeights)
 SuccessSchema = _schema_of(GraspSuccessSpec, extra=(("max_direction_error_deg", float, field(default=5.0)),
-                                                   ("verify_timestep_divisor", int, field(default=2))))
+                                                   ("verify_timestep_divisor", int, field(default=4))))
 OptimizerSchema = _schema_of(CMAESConfig, extra=(
     ("name", str, field(default="cmaes")),
     ("budget", int, field(default=1500)),
@@ -88,20 +88,33 @@ class TrackingSchema:
 
 
 @dataclass
-class GraspProfileSchema:
+class TaskProfileSchema:
+    """Condition counts, seeds and budgets of one task (for throws: per direction setting)."""
+
     n_train: int = 84
     n_test: int = 500
     train_seed: int = 1
     test_seed: int = 2
+    expert_budget: int = 2000
+    refine_budget: int = 2000
 
 
 @dataclass
 class ProfileSchema:
     name: str = "quick"
-    grasp: GraspProfileSchema = field(default_factory=GraspProfileSchema)
-    expert_budget: int = 1500
+    settings: List[str] = field(default_factory=lambda: ["grasp", "throw135", "throw45", "throw90"])
+    grasp: TaskProfileSchema = field(default_factory=TaskProfileSchema)
+    throw: TaskProfileSchema = field(default_factory=TaskProfileSchema)
     expert_stop_on_success: bool = False
-    refine_budget: int = 1500
+
+
+@dataclass
+class SettingSchema:
+    """One task setting of the pipeline: grasp, or a throw direction (deg from +x in the x-z plane) and v_min."""
+
+    task: str = "grasp"
+    direction_deg: Optional[float] = None
+    v_min_mps: Optional[float] = None
 
 
 @dataclass
@@ -133,6 +146,7 @@ class Root:
     parallel: ParallelSchema = field(default_factory=ParallelSchema)
     solve: SolveSchema = field(default_factory=SolveSchema)
     workspace: WorkspaceSchema = field(default_factory=WorkspaceSchema)
+    settings: Dict[str, SettingSchema] = field(default_factory=dict)
     seed: int = 0
     horizon_s: float = 3.5
 

@@ -8,6 +8,7 @@ from typing import Any, Mapping
 from ..config import (bounds_from_cfg, cmaes_from_cfg, grasp_spec_from_cfg, scene_from_cfg, weights_from_cfg,
                       workspace_from_cfg)
 from ..schema import ConfigError, validate_config
+from .settings import setting_of
 
 __all__ = ["check_config", "KNOWN_OPTIMIZERS"]
 
@@ -21,15 +22,19 @@ def check_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
         raise ConfigError(f"optimizer.name: unknown optimizer {cfg['optimizer']['name']!r}; "
                           f"known: {list(KNOWN_OPTIMIZERS)}")
     profile = cfg["profile"]
-    for key in ("expert_budget", "refine_budget"):
-        if profile[key] < 1:
-            raise ConfigError(f"profile.{key} must be a positive number of rollouts, got {profile[key]}")
     if cfg["optimizer"]["budget"] < 1:
         raise ConfigError(f"optimizer.budget must be a positive number of rollouts, got {cfg['optimizer']['budget']}")
-    for key in ("n_train", "n_test"):
-        if profile["grasp"][key] < 1:
-            raise ConfigError(f"profile.grasp.{key} must be >= 1 (an empty condition set), got "
-                              f"{profile['grasp'][key]}")
+    if not profile["settings"]:
+        raise ConfigError("profile.settings is empty: name at least one entry of settings")
+    for name in profile["settings"]:
+        task = setting_of(cfg, name)["task"]  # names the bad setting
+        block = profile[task]
+        for key in ("n_train", "n_test"):
+            if block[key] < 1:
+                raise ConfigError(f"profile.{task}.{key} must be >= 1 (an empty condition set), got {block[key]}")
+        for key in ("expert_budget", "refine_budget"):
+            if block[key] < 1:
+                raise ConfigError(f"profile.{task}.{key} must be a positive number of rollouts, got {block[key]}")
     if cfg["parallel"]["nthread"] < 1 or cfg["parallel"]["n_jobs"] == 0:
         raise ConfigError(f"parallel.nthread must be >= 1 and parallel.n_jobs != 0, got {cfg['parallel']}")
     if cfg["horizon_s"] <= 0:

@@ -8,23 +8,27 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from ..conditions import TaskCondition
-from .jobs import cmaes_job, condition_seed
+from .jobs import cmaes_job, condition_seed, result_key
 from .parallel import run_conditions
+from .settings import setting_salt, task_profile
 
 __all__ = ["generate_experts", "expert_dataset", "summarize"]
 
 
-def generate_experts(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition], out_dir: Path,
-                     set_index: int = 0, on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
-    """Run (or resume) CMA-ES from the neutral start on every condition; one JSON per condition in ``out_dir``."""
-    prof = cfg["profile"]
-    items = [(c.condition_id, {"cfg": dict(cfg), "condition": c.to_dict(), "budget": prof["expert_budget"],
-                               "seed": condition_seed(cfg["seed"], set_index, i),
-                               "stop_on_success": prof["expert_stop_on_success"]})
+def generate_experts(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition], out_dir: Path, setting: str,
+                     on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
+    """Run (or resume) CMA-ES from the neutral start on every condition of ``setting``; one JSON each in ``out_dir``.
+
+    The budget is the setting's task profile ``expert_budget``.
+    """
+    stop = cfg["profile"]["expert_stop_on_success"]
+    items = [(c.condition_id, {"cfg": dict(cfg), "condition": c.to_dict(),
+                               "budget": task_profile(cfg, setting)["expert_budget"],
+                               "seed": condition_seed(cfg["seed"], 2 * setting_salt(setting), i),
+                               "stop_on_success": stop})
              for i, c in enumerate(conditions)]
-    key = {k: cfg[k] for k in ("robot", "object", "sim", "objective", "success", "actuation", "optimizer",
-                               "horizon_s")}
-    return run_conditions(cmaes_job, items, out_dir, cfg["parallel"], key, on_record, desc="experts")
+    return run_conditions(cmaes_job, items, out_dir, cfg["parallel"], result_key(cfg), on_record,
+                          desc=f"experts {setting}")
 
 
 def expert_dataset(records: Sequence[dict]) -> tuple[np.ndarray, np.ndarray]:

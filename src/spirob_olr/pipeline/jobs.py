@@ -18,7 +18,14 @@ from ..config import cmaes_from_cfg, problem_from_cfg, scene_from_cfg
 from ..optim import refine_cmaes
 from .parallel import cached_engine
 
-__all__ = ["cmaes_job", "condition_seed"]
+__all__ = ["cmaes_job", "condition_seed", "result_key"]
+
+RESULT_SECTIONS = ("robot", "object", "sim", "objective", "success", "actuation", "optimizer", "horizon_s")
+"""Config sections that determine a per-condition result (they enter its fingerprint)."""
+
+
+def result_key(cfg: Mapping[str, Any]) -> dict:
+    return {k: cfg[k] for k in RESULT_SECTIONS}
 
 
 def condition_seed(base_seed: int, set_index: int, index: int) -> int:
@@ -52,6 +59,8 @@ def cmaes_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, s
         solution, success = (res.success_x if res.success else res.best_x), res.success
     else:
         solution, success = res.best_x, res.best_outcome["success"]
+    # release figures of the kept solution (a deterministic re-run of a counted rollout)
+    kept = problem.evaluate(solution[None], judge=False)
     return {
         "condition_id": cond.condition_id,
         "condition": cond.to_dict(),
@@ -66,6 +75,9 @@ def cmaes_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, s
         "start_cost": res.start_cost,
         "start_success": res.start_success,
         "best_outcome": res.best_outcome,
+        "outcome": {"success": bool(success), "release_speed_mps": float(kept.release_speed_mps[0]),
+                    "direction_error_deg": float(kept.direction_error_deg[0]),
+                    "cost": float(kept.cost[0])},
         "wall_time_s": wall,
         "budget": int(budget),
         "seed": int(seed),

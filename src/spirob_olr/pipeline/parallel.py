@@ -39,12 +39,19 @@ def fingerprint(*parts: Any) -> str:
     return hashlib.sha256(blob).hexdigest()[:16]
 
 
+# Parts of the package that never change a per-condition result: editing a
+# figure, the CLI, the report text or the hardware tools keeps the results.
+RESULT_NEUTRAL_SOURCES = ("viz/", "hardware/", "cli.py", "tracking.py", "pipeline/report.py")
+
+
 @functools.lru_cache(maxsize=1)
 def source_fingerprint() -> str:
-    """Hash of every Python file of the spirob_olr package (a code change invalidates results)."""
+    """Hash of the package's Python files that can change a result (a code change invalidates results)."""
     package = Path(__file__).resolve().parents[1]
     digest = hashlib.sha256()
     for path in sorted(package.rglob("*.py")):
+        if path.relative_to(package).as_posix().startswith(RESULT_NEUTRAL_SOURCES):
+            continue
         digest.update(str(path.relative_to(package)).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]

@@ -8,29 +8,32 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from ..conditions import TaskCondition
-from .jobs import cmaes_job, condition_seed
+from .jobs import cmaes_job, condition_seed, result_key
 from .parallel import run_conditions
+from .settings import setting_salt, task_profile
 
 __all__ = ["refine_conditions", "refine_summary", "timing_summary"]
 
 
 def refine_conditions(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition], starts: np.ndarray,
-                      out_dir: Path, set_index: int = 1, stop_on_success: bool = True,
+                      out_dir: Path, setting: str, stop_on_success: bool = True,
                       cost_overrides: Optional[Mapping[str, Any]] = None,
                       on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
-    """Refine every condition from its start ``starts[i]`` ((n, 24) raw p; the NN prediction), resumable.
+    """Refine every condition of ``setting`` from its start ``starts[i]`` ((n, 24) raw p; the NN prediction).
 
-    The start is evaluation 1 of each run, so a record's ``start_success``
-    is the NN prediction executed directly, without refinement.
+    Resumable (one JSON per condition in ``out_dir``); the budget is the
+    setting's task profile ``refine_budget``. The start is evaluation 1 of
+    each run, so a record's ``start_success`` is the NN prediction executed
+    directly, without refinement.
     """
-    items = [(c.condition_id, {"cfg": dict(cfg), "condition": c.to_dict(), "budget": cfg["profile"]["refine_budget"],
-                               "seed": condition_seed(cfg["seed"], set_index, i), "stop_on_success": stop_on_success,
-                               "x0": np.asarray(starts[i], dtype=float).tolist(),
+    budget = task_profile(cfg, setting)["refine_budget"]
+    items = [(c.condition_id, {"cfg": dict(cfg), "condition": c.to_dict(), "budget": budget,
+                               "seed": condition_seed(cfg["seed"], 2 * setting_salt(setting) + 1, i),
+                               "stop_on_success": stop_on_success, "x0": np.asarray(starts[i], dtype=float).tolist(),
                                "cost_overrides": dict(cost_overrides or {})})
              for i, c in enumerate(conditions)]
-    key = {k: cfg[k] for k in ("robot", "object", "sim", "objective", "success", "actuation", "optimizer",
-                               "horizon_s")}
-    return run_conditions(cmaes_job, items, out_dir, cfg["parallel"], key, on_record, desc="refine")
+    return run_conditions(cmaes_job, items, out_dir, cfg["parallel"], result_key(cfg), on_record,
+                          desc=f"refine {setting}")
 
 
 def refine_summary(records: Sequence[dict]) -> dict[str, Any]:
@@ -48,6 +51,21 @@ def refine_summary(records: Sequence[dict]) -> dict[str, Any]:
         "nn_direct_success_rate": float(direct.mean()) if n else 0.0,
         "nn_direct_mean_cost": float(np.mean([r["start_cost"] for r in records])),
         "refined_mean_best_cost": float(np.mean([r["best_cost"] for r in records])),
+        **_release_summary(records),
+    }
+
+
+def _release_summary(records: Sequence[dict]) -> dict[str, Any]:
+    """Throws: mean release-direction error (deg) and speed (m/s) of the kept solutions, over every trial
+    with a release (None for grasps). A trial without a release has no direction; it is counted apart."""
+    released = [r["outcome"] for r in records if r.get("outcome", {}).get("direction_error_deg") is not None]
+    if not released:
+        return {}
+    return {
+        "n_released": len(released),
+        "mean_direction_error_deg": float(np.mean([o["direction_error_deg"] for o in released])),
+        "median_direction_error_deg": float(np.median([o["direction_error_deg"] for o in released])),
+        "mean_release_speed_mps": float(np.mean([o["release_speed_mps"] for o in released])),
     }
 
 

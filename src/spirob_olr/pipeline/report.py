@@ -6,7 +6,7 @@ from typing import Any, Mapping, Optional
 
 from ..actuation import PARAM_LAYOUT
 
-__all__ = ["PAPER", "grasp_report"]
+__all__ = ["PAPER", "PAPER_TABLE_II", "TRIALS", "grasp_report", "throw_report"]
 
 GROUPS = tuple(PARAM_LAYOUT)
 
@@ -22,6 +22,27 @@ PAPER = {
 }
 
 
+TRIALS = {"throw135": 1, "throw45": 2, "throw90": 3}
+"""The paper's pick-and-throw trial number of each throw setting."""
+
+# Table II of the paper: setting -> method -> (successes, n, mean direction error deg or None,
+# training time s, inference time s per condition)
+PAPER_TABLE_II = {
+    "grasp": {"cmaes": (492, 500, None, 41.3, 7.57), "de": (345, 500, None, 57.8, 9.3),
+              "spsa": (250, 500, None, 79.7, 8.4), "turbo": (250, 500, None, 79.7, 8.4),
+              "nelder_mead": (12, 500, None, 1661.0, 30.1)},
+    "throw135": {"cmaes": (98, 100, 2.4, 45.5, 8.807), "de": (74, 100, 8.7, 63.6, 8.941),
+                 "spsa": (43, 100, 14.3, 87.7, 8.951), "turbo": (47, 100, 23.4, 87.7, 10.078),
+                 "nelder_mead": (16, 100, 36.0, 1827.1, 32.072)},
+    "throw45": {"cmaes": (97, 100, 2.6, 45.5, 9.467), "de": (14, 100, 42.2, 63.6, 9.699),
+                "spsa": (14, 100, 42.4, 87.7, 9.749), "turbo": (23, 100, 24.8, 87.7, 10.559),
+                "nelder_mead": (8, 100, 42.7, 1827.1, 34.941)},
+    "throw90": {"cmaes": (94, 100, 4.4, 45.5, 9.065), "de": (27, 100, 28.1, 63.6, 9.088),
+                "spsa": (68, 100, 16.5, 87.7, 9.068), "turbo": (75, 100, 12.8, 87.7, 10.181),
+                "nelder_mead": (23, 100, 24.6, 1827.1, 32.197)},
+}
+
+
 def _num(value: Optional[float], fmt: str = "{:.0f}") -> str:
     return "n/a" if value is None else fmt.format(value)
 
@@ -32,8 +53,14 @@ def _pct(value: Optional[float]) -> str:
 
 def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[str, Any],
                  warmstart: Mapping[str, Any], refine: Mapping[str, Any], timing: Mapping[str, Any],
-                 budgets: Mapping[str, int]) -> str:
-    """The whole-body grasping report (Table I, Table II(a) CMA-ES row, rollouts to success)."""
+                 budgets: Mapping[str, int], verify_divisor: int) -> str:
+    """The whole-body grasping report (Table I, Table II(a) CMA-ES row, rollouts to success).
+
+    conditions: metrics/conditions.json; experts, refine: the grasp setting's
+    metrics; timing: {"refine": ..., "warmstart": ...} wall-clock figures;
+    budgets: {"expert": ..., "refine": ...} rollouts per condition;
+    verify_divisor: success.verify_timestep_divisor.
+    """
     n, wins = refine["n"], refine["successes"]
     rate, paper_rate = refine["success_rate"], PAPER["grasp_success_rate"]
     med = refine["median_evals_to_success"]
@@ -49,7 +76,8 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         "",
         "| task | training (ours) | testing (ours) | training (paper) | testing (paper) |",
         "| --- | --- | --- | --- | --- |",
-        f"| whole-body grasping | {conditions['grasp_train']} positions | {conditions['grasp_test']} new positions "
+        f"| whole-body grasping | {conditions['settings']['grasp']['train']} positions "
+        f"| {conditions['settings']['grasp']['test']} new positions "
         f"| {PAPER['grasp_train']} positions | {PAPER['grasp_test']} new positions |",
         "",
         f"Positions are sampled in the paper's workspace box where our robot can hold its body "
@@ -72,8 +100,8 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         f"{experts['n']} are used for training.",
         f"- Refinement budget: {budgets['refine']} rollouts per test condition (the NN prediction counts as the "
         "first); stop at the first success.",
-        f"- Warm-start validation error (unit-box MAE over all 24 parameters): "
-        f"{_num(warmstart.get('val_mae'), '{:.3f}')}.",
+        f"- Warm-start validation error (unit-box MAE over all 24 parameters, one model for every setting): "
+        f"{_num(warmstart.get('val_mae'), '{:.3f}')}. " + _joint_text(warmstart, "grasp"),
         "- Times are wall-clock on the machine that ran the pipeline (the paper's hardware is not stated).",
         "",
         "Warm-start validation error per parameter group (mean absolute error in unit-box coordinates, "
@@ -93,9 +121,99 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         "CMA-ES sigma0 and budgets, the MLP, and the grasp success test, which we make physical "
         "(enclosure plus retention under 0.1 N pushes from 8 directions) rather than a visual judgement. "
         "Our sweep term scores |A_wrap| (mirror symmetric) where the paper's is counter-clockwise. "
-        "Test positions come from the part of the paper's box that our robot can grasp.",
+        "Test positions come from the part of the paper's box that our robot can grasp. "
+        f"A success must also pass when the rollout is repeated at the timestep / {verify_divisor}, so that no "
+        "success is a numerical artefact of the 2 ms step.",
     ]
     return "\n".join(lines) + "\n"
+
+
+def _joint_text(warmstart: Mapping[str, Any], task: str) -> str:
+    cmp = warmstart.get("joint_vs_separate", {})
+    joint, separate = cmp.get(f"{task}_joint_mae"), cmp.get(f"{task}_separate_mae")
+    if joint is None or separate is None:
+        return ""
+    better = "joint" if joint <= separate else "per-task"
+    return (f"Held-out {task} MAE of the joint model {joint:.3f} vs a {task}-only model {separate:.3f} "
+            f"({cmp.get(f'{task}_n_holdout')} held-out pairs; the {better} model predicts better). "
+            "We keep the joint model, conditioned on xi = [P_o(0), tau, d_des, v_min] as in the paper; the "
+            "refinement, not the prediction, decides success (see the NN-direct rate).")
+
+
+def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], conditions: Mapping[str, Any],
+                 experts: Mapping[str, Mapping[str, Any]], warmstart: Mapping[str, Any],
+                 refine: Mapping[str, Mapping[str, Any]], timing: Mapping[str, Any],
+                 budgets: Mapping[str, int], verify_divisor: int) -> str:
+    """The pick-and-throw report: Table II(b)-(d) CMA-ES rows per throw setting.
+
+    settings: name -> {"direction_deg", "v_min_mps"} of the throw settings run;
+    experts, refine: name -> that setting's metrics; timing: {"refine": name ->
+    timing, "warmstart": ...}; budgets: {"expert": ..., "refine": ...};
+    verify_divisor: success.verify_timestep_divisor.
+    """
+    train_time = timing.get("warmstart", {}).get("train_time_s")
+    lines = [
+        "# Pick-and-throw: optimize, learn, refine",
+        "",
+        f"Generated by the `report` stage from `metrics/` (profile **{profile}**); do not edit by hand.",
+        "Release directions are measured in the x-z task plane from the +x axis (90 deg = straight ahead, "
+        "along the robot's rest pose). Success: direction error < 5 deg and release speed >= v_min, the release "
+        "being the last contact-to-separation transition.",
+        "",
+        "## Table I: data split (per throw setting)",
+        "",
+        "| setting | training (ours) | testing (ours) | training (paper) | testing (paper) |",
+        "| --- | --- | --- | --- | --- |",
+    ]
+    for name in settings:
+        c = conditions["settings"][name]
+        lines.append(f"| {_setting_label(name, settings[name])} | {c['train']} | {c['test']} | 10 | 100 |")
+    lines += ["", "## Table II(b)-(d): CMA-ES + NN, pick-and-throw", "",
+              "| trial | | success | mean direction error | mean release speed | training time "
+              "| inference time per condition | median rollouts to success |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
+    for name, spec in settings.items():
+        r, t = refine[name], timing.get("refine", {}).get(name, {})
+        paper = PAPER_TABLE_II.get(name, {}).get("cmaes")
+        label = _setting_label(name, spec)
+        lines.append(
+            f"| {label} | ours | {r['successes']}/{r['n']} ({_pct(r['success_rate'])}) "
+            f"| {_num(r.get('mean_direction_error_deg'), '{:.1f} deg')} "
+            f"| {_num(r.get('mean_release_speed_mps'), '{:.3f} m/s')} (v_min {spec['v_min_mps']}) "
+            f"| {_num(train_time, '{:.1f} s')} | {_num(t.get('median_wall_time_s'), '{:.2f} s')} "
+            f"| {_num(r['median_evals_to_success'])} |")
+        if paper:
+            lines.append(f"| {label} | paper | {paper[0]}/{paper[1]} ({_pct(paper[0] / paper[1])}) "
+                         f"| {paper[2]} deg | n/a | {paper[3]} s | {paper[4]} s | n/a |")
+    lines += ["", "Notes:", ""]
+    for name in settings:
+        r, e = refine[name], experts[name]
+        lines.append(f"- {name}: NN prediction executed directly {r['nn_direct_successes']}/{r['n']}; "
+                     f"{r.get('n_released', 0)}/{r['n']} kept solutions release the object; experts "
+                     f"{e['successes']}/{e['n']} kept solutions succeed.")
+    lines += [
+        f"- Budgets: experts {budgets['expert']} rollouts from the neutral start (best found kept), refinement "
+        f"{budgets['refine']} rollouts from the NN prediction (which counts as the first), stop at the first "
+        "success. Direction error and speed are those of the kept solution (first success, else the best "
+        "found), averaged over the trials with a release.",
+        "- One warm-start model serves grasps and throws (xi carries tau, d_des and v_min). "
+        + _joint_text(warmstart, "throw"),
+        "",
+        "## Where and why our numbers differ from the paper",
+        "",
+        "The paper's robot, cable model, timestep, cost weights and budgets are not fully specified; ours are "
+        "stated in `conf/`. Our release speeds are not tuned to the paper's. Every success must also pass at "
+        f"the timestep / {verify_divisor}. " + ("" if profile == "paper" else
+                                 f"This is the `{profile}` profile: few training and test conditions per "
+                                 "direction, so each rate has a wide confidence interval."),
+    ]
+    return "\n".join(lines) + "\n"
+
+
+def _setting_label(name: str, spec: Mapping[str, Any]) -> str:
+    trial = TRIALS.get(name)
+    head = f"trial {trial}: " if trial else ""
+    return f"{head}{spec['direction_deg']:.0f} deg"
 
 
 def _difference_text(rate: float, paper_rate: float, median: Optional[float], profile: str, n: int) -> str:
