@@ -3,7 +3,10 @@
 Every method starts from the same point, searches the same unit box, spends
 the same budget counted the same way (the start point is evaluation 1) and
 maps the same initial scale to its own knob: DE's initial population spread,
-Nelder-Mead's simplex size, SPSA's perturbation size c.
+Nelder-Mead's simplex size, SPSA's perturbation size c. ``judge_every=False``
+judges only the start and the final best, as for CMA-ES (see
+:class:`BudgetedObjective`). ``optim.registry.refine`` calls all of them
+with one signature.
 """
 
 from __future__ import annotations
@@ -23,7 +26,7 @@ def _check_scale(scale: float) -> None:
 
 
 def refine_de(problem: Problem, x0: np.ndarray, budget: int, seed: int, scale: float = 0.2, popsize: int = 16,
-              stop_on_success: bool = False, desc: str = "DE") -> RefineResult:
+              stop_on_success: bool = False, desc: str = "DE", judge_every: bool = True) -> RefineResult:
     """scipy's differential evolution, vectorized (one generation = one batched rollout).
 
     The initial population is x0 plus ``popsize - 1`` points drawn from
@@ -31,7 +34,7 @@ def refine_de(problem: Problem, x0: np.ndarray, budget: int, seed: int, scale: f
     enforced by the objective wrapper (scipy has no strict cap).
     """
     _check_scale(scale)
-    objective = BudgetedObjective(problem, budget, stop_on_success, desc)
+    objective = BudgetedObjective(problem, budget, stop_on_success, desc, judge_every)
     z0 = objective.to_unit(np.asarray(x0, dtype=float))
     rng = np.random.default_rng(seed)
     init = np.clip(z0 + scale * rng.standard_normal((max(5, popsize) - 1, z0.size)), 0.0, 1.0)
@@ -45,13 +48,14 @@ def refine_de(problem: Problem, x0: np.ndarray, budget: int, seed: int, scale: f
 
 
 def refine_nelder_mead(problem: Problem, x0: np.ndarray, budget: int, seed: int, scale: float = 0.2,
-                       stop_on_success: bool = False, desc: str = "Nelder-Mead") -> RefineResult:
+                       stop_on_success: bool = False, desc: str = "Nelder-Mead",
+                       judge_every: bool = True) -> RefineResult:
     """scipy's bounded, adaptive Nelder-Mead; the initial simplex is x0 and x0 +- scale e_i inside the box.
 
     Sequential by nature (one rollout per call). ``seed`` is unused (the method is deterministic).
     """
     _check_scale(scale)
-    objective = BudgetedObjective(problem, budget, stop_on_success, desc)
+    objective = BudgetedObjective(problem, budget, stop_on_success, desc, judge_every)
     z0 = objective.to_unit(np.asarray(x0, dtype=float))
     steps = np.where(z0 + scale <= 1.0, scale, -scale)
     simplex = np.vstack([z0, z0 + np.diag(steps)])
@@ -66,7 +70,7 @@ def refine_nelder_mead(problem: Problem, x0: np.ndarray, budget: int, seed: int,
 
 def refine_spsa(problem: Problem, x0: np.ndarray, budget: int, seed: int, scale: float = 0.2,
                 stop_on_success: bool = False, desc: str = "SPSA", alpha: float = 0.602,
-                gamma: float = 0.101) -> RefineResult:
+                gamma: float = 0.101, judge_every: bool = True) -> RefineResult:
     """Simultaneous perturbation stochastic approximation with Spall's standard gains.
 
     a_k = a / (k + 1 + A)^alpha, c_k = c / (k + 1)^gamma with c = scale,
@@ -78,7 +82,7 @@ def refine_spsa(problem: Problem, x0: np.ndarray, budget: int, seed: int, scale:
     what records SPSA's progress (the perturbed points are a full c_k away).
     """
     _check_scale(scale)
-    objective = BudgetedObjective(problem, budget, stop_on_success, desc)
+    objective = BudgetedObjective(problem, budget, stop_on_success, desc, judge_every)
     z = objective.to_unit(np.asarray(x0, dtype=float))
     rng = np.random.default_rng(seed)
     iterations = max(1, budget // 3)
@@ -101,7 +105,7 @@ def refine_spsa(problem: Problem, x0: np.ndarray, budget: int, seed: int, scale:
 
 def refine_ws_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, source_x: np.ndarray,
                     source_costs: np.ndarray, popsize: int = 16, gamma: float = 0.1, alpha: float = 0.1,
-                    stop_on_success: bool = False, desc: str = "WS-CMA-ES") -> RefineResult:
+                    stop_on_success: bool = False, desc: str = "WS-CMA-ES", judge_every: bool = True) -> RefineResult:
     """Warm-starting CMA-ES (Nomura et al. 2021, the ``cmaes`` package) from earlier tasks' solutions.
 
     The initial mean, step size and covariance come from the best ``gamma``
@@ -112,7 +116,7 @@ def refine_ws_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, so
     """
     from cmaes import CMA, get_warm_start_mgd
 
-    objective = BudgetedObjective(problem, budget, stop_on_success, desc)
+    objective = BudgetedObjective(problem, budget, stop_on_success, desc, judge_every)
     sources = objective.to_unit(np.asarray(source_x, dtype=float))
     mean, sigma, cov = get_warm_start_mgd(list(zip(sources, np.asarray(source_costs, dtype=float))), gamma, alpha)
     es = CMA(mean=np.clip(mean, 0.0, 1.0), sigma=sigma, cov=cov, bounds=np.tile([0.0, 1.0], (sources.shape[1], 1)),

@@ -1,0 +1,83 @@
+"""Nearest-neighbour warm start: the expert p of the training condition nearest to the query xi.
+
+The non-parametric alternative to the MLP warm start (ablation baseline):
+no training, and it returns a real expert solution rather than an average
+of several (the expert solutions are multimodal, which an MLP blurs).
+
+Distance: Euclidean on xi standardized per dimension with the training set's
+mean and (population) standard deviation, the same statistics the MLP's
+input normalization uses (``Normalization.fit``); dimensions whose training
+std is below ``STD_FLOOR`` (e.g. tau and the throw entries of a grasp-only
+set) carry no information there and are left out of the distance. Without
+standardization metres (positions ~0.1 m) and m/s or unit-vector entries
+(~1) would not be comparable. Ties go to the lowest training index.
+"""
+
+from __future__ import annotations
+
+import numpy as np
+
+from ..actuation import PARAM_DIM
+from ..conditions import XI_DIM
+from .data import STD_FLOOR
+
+__all__ = ["TAU_COLUMN", "nearest_indices", "nearest_expert"]
+
+TAU_COLUMN = 2
+"""Column of xi holding the task flag tau (0 grasp, 1 throw; see conditions.py)."""
+
+
+def _as_matrix(name: str, value, columns: int) -> np.ndarray:
+    arr = np.asarray(value, dtype=float)
+    if arr.ndim != 2 or arr.shape[1] != columns:
+        raise ValueError(f"{name} must have shape (n, {columns}), got {arr.shape}")
+    if not np.all(np.isfinite(arr)):
+        raise ValueError(f"{name} must be finite, got {np.count_nonzero(~np.isfinite(arr))} non-finite entries")
+    return arr
+
+
+def _training_conditions(xi_train) -> np.ndarray:
+    if np.asarray(xi_train).size == 0:
+        raise ValueError("xi_train is empty: the nearest-neighbour warm start needs at least one training condition")
+    return _as_matrix("xi_train", xi_train, XI_DIM)
+
+
+def nearest_indices(xi_train: np.ndarray, xi: np.ndarray, same_task: bool = True) -> np.ndarray:
+    """(n,) int: for each query row of ``xi`` (n, 6) the index of its nearest row of ``xi_train`` (M, 6), M >= 1.
+
+    With ``same_task`` only training conditions with the query's tau
+    (column TAU_COLUMN) are candidates; a query whose task has none raises
+    ValueError. The standardization is fitted on all of ``xi_train``.
+    """
+    train = _training_conditions(xi_train)
+    query = _as_matrix("xi", xi, XI_DIM)
+    std = train.std(axis=0)
+    informative = std >= STD_FLOOR
+    mean = train.mean(axis=0)
+    scaled_train = (train[:, informative] - mean[informative]) / std[informative]
+    scaled_query = (query[:, informative] - mean[informative]) / std[informative]
+    dist2 = ((scaled_query[:, None, :] - scaled_train[None, :, :]) ** 2).sum(axis=-1)  # (n, M)
+    if same_task:
+        allowed = train[None, :, TAU_COLUMN] == query[:, None, TAU_COLUMN]
+        orphans = np.flatnonzero(~allowed.any(axis=1))
+        if orphans.size:
+            taus = sorted({float(query[i, TAU_COLUMN]) for i in orphans})
+            raise ValueError(f"no training condition has the task tau={taus} of query row(s) {orphans.tolist()} "
+                             f"(training taus: {sorted(set(train[:, TAU_COLUMN].tolist()))}); pass same_task=False "
+                             f"to allow other tasks")
+        dist2 = np.where(allowed, dist2, np.inf)
+    return np.argmin(dist2, axis=1)
+
+
+def nearest_expert(xi_train: np.ndarray, p_train: np.ndarray, xi: np.ndarray, same_task: bool = True) -> np.ndarray:
+    """(n, 24) raw p: the expert ``p_train`` (M, 24) of the training condition nearest to each query xi (n, 6).
+
+    ``xi_train`` (M, 6) are the experts' conditions, row for row; see
+    :func:`nearest_indices` for the distance and the task restriction.
+    """
+    train = _training_conditions(xi_train)
+    params = _as_matrix("p_train", p_train, PARAM_DIM)
+    if len(params) != len(train):
+        raise ValueError(f"p_train has {len(params)} rows but xi_train has {len(train)}: one expert per training "
+                         f"condition")
+    return params[nearest_indices(train, xi, same_task)].copy()
