@@ -76,7 +76,9 @@ stages:
     cmd: python stages/train_warmstart.py
     deps: [stages/train_warmstart.py, data/experts, src/spirob_olr/learn, src/spirob_olr/pipeline/experts.py]
     params: [model, actuation, profile.settings]
-    outs: [models/warmstart]
+    outs:
+      - models/warmstart
+      - metrics/warmstart_history.json: {cache: false}
     metrics:
       - metrics/warmstart.json: {cache: false}
       - metrics/timing/warmstart.json: {cache: false}
@@ -125,9 +127,23 @@ stages:
 
   report:
     cmd: python stages/report.py
-    deps: [stages/report.py, src/spirob_olr/pipeline/report.py, metrics/conditions.json, metrics/experts,
-           metrics/warmstart.json, metrics/refine]
+    deps: [stages/report.py, src/spirob_olr/pipeline/report.py, src/spirob_olr/pipeline/figures.py, src/spirob_olr/viz,
+           metrics/conditions.json, metrics/experts, metrics/warmstart.json, metrics/warmstart_history.json,
+           metrics/refine, data/conditions, results/refine_eval]
     params: [profile, settings]
     outs:
       - reports/grasp.md: {cache: false}
       - reports/throw.md: {cache: false}
+      - reports/figures: {cache: false}
+      - plots/anytime: {cache: false}
+
+# `dvc plots show` / `dvc plots diff`: warm-start training curves and anytime success curves
+plots:
+  - metrics/warmstart_history.json:
+      x: epoch
+      y: [train_loss, val_loss]
+      title: warm-start training (unit-box MSE)
+  - plots/anytime:
+      x: evaluations
+      y: success_rate
+      title: success rate against rollouts

@@ -1,8 +1,30 @@
-"""DVC stage: the generated markdown reports with the paper's numbers beside ours."""
+"""DVC stage: the generated markdown reports and their figures, with the paper's numbers beside ours."""
 
-from common import ROOT, load_params, read_json
+from common import ROOT, load_params, read_conditions, read_json, write_json
 
+from spirob_olr.conditions import ReachMap
+from spirob_olr.pipeline.figures import anytime_rows, report_figures
+from spirob_olr.pipeline.parallel import read_records
 from spirob_olr.pipeline.report import grasp_report, throw_report
+
+FIGURES = {  # report -> figures it shows, with captions
+    "grasp": [("workspace_grasp", "Test positions over the reachable workspace, green = success"),
+              ("sequences", "Execution sequences of one typical test condition per setting (t = 0 ... T)"),
+              ("commands", "Their tendon commands"), ("training", "Warm-start training curves"),
+              ("anytime", "Success rate against rollouts (anytime curves)")],
+    "throw": [("workspace_{setting}", "{setting}: test positions, success, and the release velocity (arrows)"),
+              ("sequences", "Execution sequences (release marked)"), ("anytime", "Anytime curves")],
+}
+
+
+def figures_section(task: str, paths: dict, settings: list[str]) -> str:
+    lines = ["", "## Figures", ""]
+    for name, caption in FIGURES[task]:
+        for setting in settings if "{setting}" in name else [None]:
+            key = name.format(setting=setting)
+            if key in paths:
+                lines += [f"![{caption.format(setting=setting)}](figures/{paths[key].name})", ""]
+    return "\n".join(lines)
 
 
 def main() -> None:
@@ -16,7 +38,18 @@ def main() -> None:
     def per_setting(kind: str, names, root=metrics) -> dict:
         return {name: read_json(root / kind / f"{name}.json") for name in names}
 
-    (ROOT / "reports").mkdir(exist_ok=True)
+    records, train = {}, {}
+    for setting in settings:
+        test = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")
+        train[setting] = read_conditions(ROOT / "data" / "conditions" / setting / "train.json")
+        records[setting] = {"cmaes": read_records(ROOT / "results" / "refine_eval" / setting / "cmaes",
+                                                  [c.condition_id for c in test])}
+        write_json(ROOT / "plots" / "anytime" / f"{setting}.json", anytime_rows(records[setting]))
+    rows = read_json(metrics / "warmstart_history.json")
+    history = {k: [row[k] for row in rows] for k in (rows[0] if rows else {})}
+    paths = report_figures(cfg, records, train, ReachMap.from_npz(ROOT / "data" / "conditions" / "reach.npz"),
+                           history, ROOT / "reports" / "figures")
+
     texts = {}
     if "grasp" in settings:
         budgets = {k: cfg["profile"]["grasp"][f"{k}_budget"] for k in ("expert", "refine")}
@@ -24,6 +57,7 @@ def main() -> None:
             cfg["profile"]["name"], conditions, read_json(metrics / "experts" / "grasp.json"), warmstart,
             read_json(metrics / "refine" / "grasp.json"),
             {"refine": read_json(timing / "refine" / "grasp.json"), "warmstart": train_timing}, budgets, verify)
+        texts["grasp"] += figures_section("grasp", paths, ["grasp"])
     throws = [n for n in settings if cfg["settings"][n]["task"] == "throw"]
     if throws:
         budgets = {k: cfg["profile"]["throw"][f"{k}_budget"] for k in ("expert", "refine")}
@@ -31,6 +65,7 @@ def main() -> None:
             cfg["profile"]["name"], {n: cfg["settings"][n] for n in throws}, conditions,
             per_setting("experts", throws), warmstart, per_setting("refine", throws),
             {"refine": per_setting("refine", throws, timing), "warmstart": train_timing}, budgets, verify)
+        texts["throw"] += figures_section("throw", paths, throws)
     for task in ("grasp", "throw"):  # a report of a task the profile does not run says so
         text = texts.get(task, f"# {task}\n\nThe `{cfg['profile']['name']}` profile runs no {task} setting.\n")
         (ROOT / "reports" / f"{task}.md").write_text(text)

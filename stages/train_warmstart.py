@@ -39,6 +39,9 @@ def main() -> None:
             metrics["joint_vs_separate"] = compare_joint_vs_separate(xi, p, bounds, config,
                                                                      ROOT / "outputs" / "lightning")
         write_json(ROOT / "metrics" / "warmstart.json", metrics)
+        h = result.history  # rows for `dvc plots` (x: epoch)
+        write_json(ROOT / "metrics" / "warmstart_history.json",
+                   [{k: h[k][i] for k in h} for i in range(len(h.get("epoch", [])))])
         write_json(ROOT / "metrics" / "timing" / "warmstart.json", {"train_time_s": result.train_time_s})
         log_metrics({"train_time_s": result.train_time_s})
 
