@@ -125,14 +125,108 @@ stages:
         - metrics/refine/${item}.json: {cache: false}
         - metrics/timing/refine/${item}.json: {cache: false}
 
+  # Table II: the baselines from the same NN start, budget and initial scale as refine_eval
+  # (`dvc repro refine_baseline@turbo-grasp` runs one)
+  refine_baseline:
+    matrix:
+      method: ${profile.baselines.methods}
+      setting: ${profile.baselines.settings}
+    cmd: python stages/refine_baseline.py ${item.method} ${item.setting}
+    deps:
+      - stages/refine_baseline.py
+      - data/conditions/${item.setting}/test.json
+      - data/experts
+      - models/warmstart
+      - src/spirob_olr/learn
+      - src/spirob_olr/pipeline/refine.py
+      - src/spirob_olr/pipeline/comparisons.py
+      - src/spirob_olr/robot
+      - src/spirob_olr/sim
+      - src/spirob_olr/actuation.py
+      - src/spirob_olr/objectives.py
+      - src/spirob_olr/success.py
+      - src/spirob_olr/problem.py
+      - src/spirob_olr/conditions.py
+      - src/spirob_olr/optim
+      - src/spirob_olr/config.py
+      - src/spirob_olr/pipeline/jobs.py
+      - src/spirob_olr/pipeline/parallel.py
+      - src/spirob_olr/pipeline/settings.py
+    params:
+      - robot
+      - object
+      - sim
+      - objective
+      - success
+      - actuation
+      - optimizer
+      - horizon_s
+      - seed
+      - profile.grasp
+      - profile.throw
+      - parallel
+      - settings.${item.setting}
+      - profile.baselines
+    outs:
+      - results/refine_eval/${item.setting}/${item.method}: {persist: true}
+    metrics:
+      - metrics/baselines/${item.setting}/${item.method}.json: {cache: false}
+      - metrics/timing/baselines/${item.setting}/${item.method}.json: {cache: false}
+
+  # Table III: grasp ablations (without A_wrap, without A_gap, without the NN start)
+  ablation:
+    foreach: ${profile.ablations.names}
+    do:
+      cmd: python stages/ablation.py ${item}
+      deps:
+        - stages/ablation.py
+        - data/conditions/grasp/test.json
+        - models/warmstart
+        - src/spirob_olr/learn
+        - src/spirob_olr/pipeline/refine.py
+        - src/spirob_olr/pipeline/comparisons.py
+        - src/spirob_olr/robot
+        - src/spirob_olr/sim
+        - src/spirob_olr/actuation.py
+        - src/spirob_olr/objectives.py
+        - src/spirob_olr/success.py
+        - src/spirob_olr/problem.py
+        - src/spirob_olr/conditions.py
+        - src/spirob_olr/optim
+        - src/spirob_olr/config.py
+        - src/spirob_olr/pipeline/jobs.py
+        - src/spirob_olr/pipeline/parallel.py
+        - src/spirob_olr/pipeline/settings.py
+      params:
+        - robot
+        - object
+        - sim
+        - objective
+        - success
+        - actuation
+        - optimizer
+        - horizon_s
+        - seed
+        - profile.grasp
+        - profile.throw
+        - parallel
+        - profile.ablations
+      outs:
+        - results/ablations/${item}: {persist: true}
+      metrics:
+        - metrics/ablations/${item}.json: {cache: false}
+        - metrics/timing/ablations/${item}.json: {cache: false}
+
   report:
     cmd: python stages/report.py
     deps: [stages/report.py, src/spirob_olr/pipeline/report.py, src/spirob_olr/pipeline/figures.py, src/spirob_olr/viz,
            metrics/conditions.json, metrics/experts, metrics/warmstart.json, metrics/warmstart_history.json,
-           metrics/refine, data/conditions, results/refine_eval]
+           metrics/refine, metrics/baselines, metrics/ablations, data/conditions, results/refine_eval,
+           results/ablations]
     params: [profile, settings]
     outs:
       - reports/grasp.md: {cache: false}
+      - reports/comparisons.md: {cache: false}
       - reports/throw.md: {cache: false}
       - reports/figures: {cache: false}
       - plots/anytime: {cache: false}

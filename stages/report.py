@@ -5,7 +5,8 @@ from common import ROOT, load_params, read_conditions, read_json, write_json
 from spirob_olr.conditions import ReachMap
 from spirob_olr.pipeline.figures import anytime_rows, report_figures
 from spirob_olr.pipeline.parallel import read_records
-from spirob_olr.pipeline.report import grasp_report, throw_report
+from spirob_olr.pipeline.refine import refine_summary, timing_summary
+from spirob_olr.pipeline.report import comparisons_report, grasp_report, throw_report
 
 FIGURES = {  # report -> figures it shows, with captions
     "grasp": [("workspace_grasp", "Test positions over the reachable workspace, green = success"),
@@ -14,6 +15,7 @@ FIGURES = {  # report -> figures it shows, with captions
               ("anytime", "Success rate against rollouts (anytime curves)")],
     "throw": [("workspace_{setting}", "{setting}: test positions, success, and the release velocity (arrows)"),
               ("sequences", "Execution sequences (release marked)"), ("anytime", "Anytime curves")],
+    "comparisons": [("anytime", "Success rate against rollouts, every method on the same conditions")],
 }
 
 
@@ -38,17 +40,33 @@ def main() -> None:
     def per_setting(kind: str, names, root=metrics) -> dict:
         return {name: read_json(root / kind / f"{name}.json") for name in names}
 
-    records, train = {}, {}
+    prof = cfg["profile"]
+    records, train, ids = {}, {}, {}
     for setting in settings:
         test = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")
+        ids[setting] = [c.condition_id for c in test]
         train[setting] = read_conditions(ROOT / "data" / "conditions" / setting / "train.json")
-        records[setting] = {"cmaes": read_records(ROOT / "results" / "refine_eval" / setting / "cmaes",
-                                                  [c.condition_id for c in test])}
-        write_json(ROOT / "plots" / "anytime" / f"{setting}.json", anytime_rows(records[setting]))
+        records[setting] = {"cmaes": read_records(ROOT / "results" / "refine_eval" / setting / "cmaes", ids[setting])}
+    # Table II / anytime curves: every method on the same first test conditions
+    compared = {}
+    for setting in prof["baselines"]["settings"]:
+        first = ids[setting][:prof["baselines"]["n_test"]]
+        compared[setting] = {"cmaes": records[setting]["cmaes"][:len(first)]}
+        for method in prof["baselines"]["methods"]:
+            compared[setting][method] = read_records(ROOT / "results" / "refine_eval" / setting / method, first)
+    ablated = {}
+    if prof["ablations"]["names"]:
+        first = ids["grasp"][:prof["ablations"]["n_test"]]
+        ablated["cmaes"] = records["grasp"]["cmaes"][:len(first)]
+        for name in prof["ablations"]["names"]:
+            ablated[name] = read_records(ROOT / "results" / "ablations" / name, first)
+    anytime = {s: compared.get(s, m) for s, m in records.items()}
+    for setting, by_method in anytime.items():
+        write_json(ROOT / "plots" / "anytime" / f"{setting}.json", anytime_rows(by_method))
     rows = read_json(metrics / "warmstart_history.json")
     history = {k: [row[k] for row in rows] for k in (rows[0] if rows else {})}
     paths = report_figures(cfg, records, train, ReachMap.from_npz(ROOT / "data" / "conditions" / "reach.npz"),
-                           history, ROOT / "reports" / "figures")
+                           history, ROOT / "reports" / "figures", anytime)
 
     texts = {}
     if "grasp" in settings:
@@ -66,6 +84,15 @@ def main() -> None:
             per_setting("experts", throws), warmstart, per_setting("refine", throws),
             {"refine": per_setting("refine", throws, timing), "warmstart": train_timing}, budgets, verify)
         texts["throw"] += figures_section("throw", paths, throws)
+    def summary(recs):
+        return {**refine_summary(recs), **timing_summary(recs)}
+
+    texts["comparisons"] = comparisons_report(
+        prof["name"], {s: {m: summary(r) for m, r in by.items()} for s, by in compared.items()},
+        {name: summary(r) for name, r in ablated.items()},
+        {s: prof[cfg["settings"][s]["task"]]["refine_budget"] for s in settings}, train_timing.get("train_time_s"))
+    texts["comparisons"] += figures_section("comparisons", paths, [])
+    (ROOT / "reports" / "comparisons.md").write_text(texts["comparisons"])
     for task in ("grasp", "throw"):  # a report of a task the profile does not run says so
         text = texts.get(task, f"# {task}\n\nThe `{cfg['profile']['name']}` profile runs no {task} setting.\n")
         (ROOT / "reports" / f"{task}.md").write_text(text)

@@ -8,14 +8,16 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
+from spirob_olr.config import bounds_from_cfg
 from spirob_olr.pipeline import parallel as par
 from spirob_olr.pipeline.checks import check_config
-from spirob_olr.pipeline.jobs import cmaes_job
+from spirob_olr.pipeline.jobs import refine_job
 from spirob_olr.schema import ConfigError
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -41,7 +43,7 @@ def test_finished_conditions_are_reused_and_stale_ones_recomputed(cfg, tmp_path,
 
     def counting_job(**kwargs):
         calls.append(kwargs["condition"]["object_x_m"])
-        return cmaes_job(**kwargs)
+        return refine_job(**kwargs)
 
     serial = {**cfg["parallel"], "n_jobs": 1}
     first = par.run_conditions(counting_job, items(cfg), tmp_path, serial, key_parts={"v": 1})
@@ -58,9 +60,9 @@ def test_finished_conditions_are_reused_and_stale_ones_recomputed(cfg, tmp_path,
 
 
 def test_dask_local_cluster_gives_the_same_records_as_loky(cfg, tmp_path):
-    loky = par.run_conditions(cmaes_job, items(cfg), tmp_path / "loky",
+    loky = par.run_conditions(refine_job, items(cfg), tmp_path / "loky",
                               {**cfg["parallel"], "backend": "loky", "n_jobs": 2, "nthread": 1}, key_parts=0)
-    dask = par.run_conditions(cmaes_job, items(cfg), tmp_path / "dask",
+    dask = par.run_conditions(refine_job, items(cfg), tmp_path / "dask",
                               {**cfg["parallel"], "backend": "dask", "n_jobs": 2, "nthread": 1,
                                "scheduler_address": None}, key_parts=0)
     assert strip_time(dask) == strip_time(loky)
@@ -134,6 +136,43 @@ def test_smoke_pipeline_reproduces(tmp_path):
     assert (a / "mlflow.db").is_file()
     for setting, m in (("grasp", refine), ("throw90", throw)):
         assert len(list((a / "results" / "refine_eval" / setting / "cmaes").glob("*.json"))) == m["n"]
+    # Table II compares the baselines with CMA-ES on the same first conditions; Table III the ablations
+    comparisons = (a / "reports" / "comparisons.md").read_text()
+    base = params["profile"]["baselines"]
+    for method in base["methods"]:
+        m = metrics[f"baselines/{base['settings'][0]}/{method}.json"]
+        assert m["n"] == base["n_test"]
+        assert f"{m['successes']}/{m['n']} (" in comparisons
+    assert "without NN (random start)" in comparisons
+    # figures: one workspace map per setting, and the anytime rows end at each method's success rate
+    assert sorted(p.name for p in (a / "reports" / "figures").glob("workspace_*.png")) == [
+        f"workspace_{s}.png" for s in sorted(params["profile"]["settings"])]
+    rows = json.loads((a / "plots" / "anytime" / "grasp.json").read_text())
+    assert rows[-1]["success_rate"] == pytest.approx(refine["success_rate"])
+    assert "](figures/workspace_grasp.png)" in (a / "reports" / "grasp.md").read_text()
     # one warm-start model trained on the experts of both tasks
     assert metrics["warmstart.json"]["n_pairs_by_task"] == {"grasp": params["profile"]["grasp"]["n_train"],
                                                            "throw": params["profile"]["throw"]["n_train"]}
+
+
+def test_baselines_start_where_they_should_and_spend_the_same_budget(cfg, tmp_path):
+    from spirob_olr.pipeline.comparisons import random_starts, run_baseline
+
+    small = {**cfg, "profile": {**cfg["profile"], "grasp": {**cfg["profile"]["grasp"], "refine_budget": 3}}}
+    experts = [{"xi": c.xi.tolist(), "p": np.full(24, 0.1 * (k + 1)).tolist(), "best_cost": -1.0 - k}
+               for k, c in enumerate(CONDITIONS)]
+    target = [TaskCondition.grasp(-0.11, 0.16)]  # nearest to CONDITIONS[1]
+    nn = np.array([r["p"] for r in experts[:1]])  # the "NN prediction": expert 0's p
+    near = run_baseline(small, "grasp", "nearest_cmaes", target, nn, experts, tmp_path / "near")
+    assert near[0]["start_p"] == experts[1]["p"] and near[0]["method"] == "cmaes"
+    de = run_baseline(small, "grasp", "de", target, nn, experts, tmp_path / "de")
+    assert de[0]["start_p"] == experts[0]["p"] and de[0]["method"] == "de" and de[0]["evaluations"] <= 3
+    with pytest.raises(ValueError, match="no expert of this setting"):
+        run_baseline(small, "grasp", "ws_cmaes", [TaskCondition.throw(0.1, 0.2, 90.0, 0.24)], nn, experts,
+                     tmp_path / "ws")
+    with pytest.raises(ValueError, match="unknown baseline 'adam'"):
+        run_baseline(small, "grasp", "adam", target, nn, experts, tmp_path / "x")
+    starts, box = random_starts(cfg, "grasp", 3), bounds_from_cfg(cfg)
+    np.testing.assert_array_equal(starts, random_starts(cfg, "grasp", 3))  # seeded
+    assert starts.shape == (3, 24) and len({tuple(s) for s in starts}) == 3
+    assert np.all((starts >= box.lower) & (starts <= box.upper))

@@ -16,3 +16,10 @@ throw:                         # per direction setting
   expert_budget: 1500
   refine_budget: 1500
 expert_stop_on_success: false  # experts keep the best solution within the budget (the paper)
+baselines:                     # Table II: other refiners, same NN start and budget (TuRBO-1 is slow per rollout)
+  methods: [de, spsa, turbo, nelder_mead, ws_cmaes, nearest_cmaes]
+  settings: [grasp]
+  n_test: 5                    # the first 5 grasp test conditions
+ablations:                     # Table III (grasp)
+  names: [no_wrap, no_gap, no_nn]
+  n_test: 8

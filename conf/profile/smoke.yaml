@@ -17,3 +17,10 @@ throw:
   expert_budget: 160
   refine_budget: 160
 expert_stop_on_success: true
+baselines:
+  methods: [de, nearest_cmaes]
+  settings: [throw90]
+  n_test: 1
+ablations:
+  names: [no_nn]
+  n_test: 1

@@ -8,6 +8,7 @@ from typing import Any, Mapping
 from ..config import (bounds_from_cfg, cmaes_from_cfg, grasp_spec_from_cfg, scene_from_cfg, weights_from_cfg,
                       workspace_from_cfg)
 from ..schema import ConfigError, validate_config
+from .comparisons import ABLATIONS, BASELINES
 from .settings import setting_of
 
 __all__ = ["check_config", "KNOWN_OPTIMIZERS"]
@@ -35,6 +36,21 @@ def check_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
         for key in ("expert_budget", "refine_budget"):
             if block[key] < 1:
                 raise ConfigError(f"profile.{task}.{key} must be a positive number of rollouts, got {block[key]}")
+    for method in profile["baselines"]["methods"]:
+        if method not in BASELINES:
+            raise ConfigError(f"profile.baselines.methods: unknown baseline {method!r}; known: {list(BASELINES)}")
+    for name in profile["baselines"]["settings"]:
+        if name not in profile["settings"]:
+            raise ConfigError(f"profile.baselines.settings: {name!r} is not run by this profile "
+                              f"(profile.settings = {profile['settings']})")
+    for name in profile["ablations"]["names"]:
+        if name not in ABLATIONS:
+            raise ConfigError(f"profile.ablations.names: unknown ablation {name!r}; known: {list(ABLATIONS)}")
+    if profile["ablations"]["names"] and "grasp" not in profile["settings"]:
+        raise ConfigError("profile.ablations.names: the ablations are on grasping; add grasp to profile.settings")
+    for section in ("baselines", "ablations"):
+        if profile[section]["n_test"] < 1:
+            raise ConfigError(f"profile.{section}.n_test must be >= 1, got {profile[section]['n_test']}")
     if cfg["parallel"]["nthread"] < 1 or cfg["parallel"]["n_jobs"] == 0:
         raise ConfigError(f"parallel.nthread must be >= 1 and parallel.n_jobs != 0, got {cfg['parallel']}")
     if cfg["horizon_s"] <= 0:

@@ -8,7 +8,7 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from ..conditions import TaskCondition
-from .jobs import cmaes_job, condition_seed, result_key
+from .jobs import refine_job, condition_seed, result_key
 from .parallel import run_conditions
 from .settings import setting_salt, task_profile
 
@@ -27,7 +27,7 @@ def generate_experts(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition]
                                "seed": condition_seed(cfg["seed"], 2 * setting_salt(setting), i),
                                "stop_on_success": stop})
              for i, c in enumerate(conditions)]
-    return run_conditions(cmaes_job, items, out_dir, cfg["parallel"], result_key(cfg), on_record,
+    return run_conditions(refine_job, items, out_dir, cfg["parallel"], result_key(cfg), on_record,
                           desc=f"experts {setting}")
 
 

@@ -28,12 +28,15 @@ def anytime_rows(records_by_method: Mapping[str, Sequence[Mapping]]) -> list[dic
 
 def report_figures(cfg: Mapping[str, Any], records: Mapping[str, Mapping[str, Sequence[Mapping]]],
                    train: Mapping[str, Sequence[TaskCondition]], reach: ReachMap,
-                   history: Mapping[str, Sequence[float]], out_dir: Path) -> dict[str, Path]:
+                   history: Mapping[str, Sequence[float]], out_dir: Path,
+                   anytime: Mapping[str, Mapping[str, Sequence[Mapping]]]) -> dict[str, Path]:
     """Write the report's figures into ``out_dir``; returns {figure name: path}.
 
     records: setting -> method -> refinement records (the "cmaes" method
     gives the workspace maps and sequences); train: setting -> training
-    conditions; history: the warm-start TrainResult.history.
+    conditions; history: the warm-start TrainResult.history; anytime:
+    setting -> method -> the records of the anytime curves (every method on
+    the same conditions).
     """
     out_dir = Path(out_dir)
     scene = scene_from_cfg(cfg)
@@ -57,5 +60,5 @@ def report_figures(cfg: Mapping[str, Any], records: Mapping[str, Mapping[str, Se
     paths["commands"] = save_figure(plot_command_profiles(replays), out_dir / "commands.png")
     if history.get("train_loss"):
         paths["training"] = save_figure(plot_training_curves(history), out_dir / "training.png")
-    paths["anytime"] = save_figure(plot_anytime({s: dict(m) for s, m in records.items()}), out_dir / "anytime.png")
+    paths["anytime"] = save_figure(plot_anytime({s: dict(m) for s, m in anytime.items()}), out_dir / "anytime.png")
     return paths

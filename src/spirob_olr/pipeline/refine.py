@@ -8,7 +8,7 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from ..conditions import TaskCondition
-from .jobs import cmaes_job, condition_seed, result_key
+from .jobs import refine_job, condition_seed, result_key
 from .parallel import run_conditions
 from .settings import setting_salt, task_profile
 
@@ -18,22 +18,28 @@ __all__ = ["refine_conditions", "refine_summary", "timing_summary"]
 def refine_conditions(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition], starts: np.ndarray,
                       out_dir: Path, setting: str, stop_on_success: bool = True,
                       cost_overrides: Optional[Mapping[str, Any]] = None,
-                      on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
+                      on_record: Optional[Callable[[dict], None]] = None, method: str = "cmaes",
+                      method_options: Optional[Mapping[str, Any]] = None) -> list[dict]:
     """Refine every condition of ``setting`` from its start ``starts[i]`` ((n, 24) raw p; the NN prediction).
 
     Resumable (one JSON per condition in ``out_dir``); the budget is the
     setting's task profile ``refine_budget``. The start is evaluation 1 of
     each run, so a record's ``start_success`` is the NN prediction executed
-    directly, without refinement.
+    directly, without refinement. ``method`` and ``method_options`` pick
+    another refiner (see :func:`~spirob_olr.pipeline.jobs.refine_job`); the
+    optimizer seeds are those of the CMA-ES run of the same setting, so
+    methods are compared on paired seeds.
     """
     budget = task_profile(cfg, setting)["refine_budget"]
     items = [(c.condition_id, {"cfg": dict(cfg), "condition": c.to_dict(), "budget": budget,
                                "seed": condition_seed(cfg["seed"], 2 * setting_salt(setting) + 1, i),
                                "stop_on_success": stop_on_success, "x0": np.asarray(starts[i], dtype=float).tolist(),
-                               "cost_overrides": dict(cost_overrides or {})})
+                               "cost_overrides": dict(cost_overrides or {}),
+                               **({} if method == "cmaes" else {"method": method,
+                                                                "method_options": dict(method_options or {})})})
              for i, c in enumerate(conditions)]
-    return run_conditions(cmaes_job, items, out_dir, cfg["parallel"], result_key(cfg), on_record,
-                          desc=f"refine {setting}")
+    return run_conditions(refine_job, items, out_dir, cfg["parallel"], result_key(cfg), on_record,
+                          desc=f"{method} {setting}")
 
 
 def refine_summary(records: Sequence[dict]) -> dict[str, Any]:
