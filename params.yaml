@@ -139,6 +139,79 @@ parallel:
   n_jobs: 1
   nthread: 2
   scheduler_address: null
+hardware:
+  backend: sim
+  dry_run: false
+  n_jobs: 2
+  real_video_dir: null
+  trials:
+    n_grasp: 6
+    n_throw_per_direction: 3
+    successful_only: true
+  obstacle:
+    fraction: 0.34
+    radius_m: 0.015
+    clearance_m: 0.05
+    budget: 200
+  export:
+    rate_hz: 100.0
+    max_rate_mm_s: 80.0
+    fine_samples_per_period: 20
+    settle_s: 0.5
+  camera:
+    width_px: 320
+    height_px: 320
+    fps: 100.0
+    execution_fps: 25.0
+    grid_spacing_m: 0.02
+    grid_line_width_m: 0.0015
+    height_m: 1.3075
+    grid_node_xz_m:
+    - 0.0
+    - 0.17
+    image_right_xz:
+    - 1.0
+    - 0.0
+    image_down_xz:
+    - 0.0
+    - 1.0
+    quality: 9
+  tracker:
+    object_hue_deg:
+    - 180.0
+    - 230.0
+    robot_hue_deg:
+    - 15.0
+    - 60.0
+    min_saturation: 0.35
+    min_value: 0.7
+    object_height_m: 0.0225
+    robot_height_m: 0.015
+    contact_tolerance_m: 0.004
+    fit_window_s: 0.05
+    slide_tolerance_m: 0.0015
+    min_release_travel_m: 0.003
+    grasp_hold_s: 0.3
+  dynamixel:
+    port: /dev/ttyUSB0
+    baudrate: 1000000
+    ids:
+    - 1
+    - 2
+    spool_radius_m: 0.01
+    ticks_per_rev: 4096
+    direction:
+    - 1
+    - -1
+    zero_at_open: true
+    zero_ticks:
+    - 0
+    - 0
+    operating_mode: 4
+    addr_operating_mode: 11
+    addr_torque_enable: 64
+    addr_goal_position: 116
+    addr_present_position: 132
 seed: 0
 horizon_s: 3.5
 solve:

@@ -19,6 +19,17 @@ if [ ! -f "$stamp" ]; then
   rm -f "$VENV"/.installed-*
   touch "$stamp"
 fi
+# Headless MuJoCo rendering (videos, `spirob-olr render`, tests/test_video.py) needs Mesa's EGL. Install it
+# only when missing, quietly; a machine without apt (or sudo) carries on and the rendering tests say why.
+if ! ldconfig -p 2>/dev/null | grep -q libEGL_mesa; then
+  SUDO=""
+  [ "$(id -u)" -eq 0 ] || SUDO="$(command -v sudo >/dev/null 2>&1 && echo "sudo -n" || true)"
+  if command -v apt-get >/dev/null 2>&1; then
+    { $SUDO apt-get update -qq && DEBIAN_FRONTEND=noninteractive $SUDO apt-get install -y -qq \
+        libegl1 libegl-mesa0 libgl1; } >/dev/null 2>&1 || echo "run.sh: could not install Mesa EGL (libegl-mesa0)" >&2
+  fi
+fi
+export MUJOCO_GL="${MUJOCO_GL:-egl}"
 export PATH="$PWD/$VENV/bin:$PATH"
 export MLFLOW_DISABLE_TELEMETRY=true DO_NOT_TRACK=1
 cmd="${1:-test}"

@@ -14,6 +14,7 @@ defaults:
   - profile: quick
   - tracking: mlflow
   - parallel: local
+  - hardware: sim
   - _self_
 
 seed: 0

@@ -181,6 +181,10 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="params.yaml")
     p.add_argument("--check", action="store_true", help="exit 1 if the file differs from conf/")
     p.set_defaults(func=cmd_compose_params)
+
+    from .hardware.commands import add_commands  # render, hardware {export, run, evaluate}
+
+    add_commands(sub)
     return parser
 
 

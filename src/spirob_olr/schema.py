@@ -17,6 +17,7 @@ from typing import Any, Dict, List, Mapping, Optional
 from omegaconf import OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
+from .hardware.spec import CameraSpec, DynamixelSpec, ExportSpec, ObstaclePlan, TrackerSpec, TrialPlan
 from .learn.config import WarmStartConfig
 from .objectives import ObjectiveWeights
 from .optim.cmaes import CMAESConfig
@@ -130,6 +131,30 @@ class WorkspaceSchema:
     z_range_m: List[float] = field(default_factory=lambda: [-0.100, 0.450])
 
 
+HardwareTrialsSchema = _schema_of(TrialPlan)
+HardwareObstacleSchema = _schema_of(ObstaclePlan)
+HardwareExportSchema = _schema_of(ExportSpec)
+HardwareCameraSchema = _schema_of(CameraSpec)
+HardwareTrackerSchema = _schema_of(TrackerSpec)
+HardwareDynamixelSchema = _schema_of(DynamixelSpec)
+
+
+@dataclass
+class HardwareSchema:
+    """The hardware stage (spirob_olr.hardware.spec.HardwareConfig): backend, dry run, and its subsections."""
+
+    backend: str = "sim"
+    dry_run: bool = False
+    n_jobs: int = 2
+    real_video_dir: Optional[str] = None
+    trials: HardwareTrialsSchema = field(default_factory=HardwareTrialsSchema)  # type: ignore[valid-type]
+    obstacle: HardwareObstacleSchema = field(default_factory=HardwareObstacleSchema)  # type: ignore[valid-type]
+    export: HardwareExportSchema = field(default_factory=HardwareExportSchema)  # type: ignore[valid-type]
+    camera: HardwareCameraSchema = field(default_factory=HardwareCameraSchema)  # type: ignore[valid-type]
+    tracker: HardwareTrackerSchema = field(default_factory=HardwareTrackerSchema)  # type: ignore[valid-type]
+    dynamixel: HardwareDynamixelSchema = field(default_factory=HardwareDynamixelSchema)  # type: ignore[valid-type]
+
+
 @dataclass
 class Root:
     robot: Any = field(default_factory=RobotSchema)
@@ -147,6 +172,7 @@ class Root:
     solve: SolveSchema = field(default_factory=SolveSchema)
     workspace: WorkspaceSchema = field(default_factory=WorkspaceSchema)
     settings: Dict[str, SettingSchema] = field(default_factory=dict)
+    hardware: HardwareSchema = field(default_factory=HardwareSchema)
     seed: int = 0
     horizon_s: float = 3.5
 

@@ -173,6 +173,34 @@ class RolloutEngine:
             object_force: optional (nbatch, nstep, 2) external force (x, z) in N
                 applied to the object centre.
         """
+        return self._trajectory(*self._simulate(commands, object_xz, obstacle, initial_state, object_force))
+
+    def run_with_states(
+        self,
+        commands: np.ndarray,
+        object_xz=None,
+        obstacle: Optional[ObstacleSpec] = None,
+        initial_state: Optional[np.ndarray] = None,
+    ) -> tuple[Trajectory, np.ndarray]:
+        """:meth:`run`, plus the full physics state at every time of the trajectory (for rendering a rollout).
+
+        Returns ``(traj, states)``: states (nbatch, nstep, nstate) are
+        mjSTATE_FULLPHYSICS vectors ([time, qpos, qvel, act, ...]) with
+        ``states[:, k]`` the state at ``traj.times[k]`` (k = 0 is the initial
+        state), the same time axis as the Trajectory's. :attr:`qpos_slice`
+        picks the joint positions. The rollout is the same as :meth:`run`'s.
+        """
+        commands, init, state, sensor = self._simulate(commands, object_xz, obstacle, initial_state, None)
+        states = np.concatenate([init[:, None, :], state[:, :-1, :]], axis=1)
+        return self._trajectory(commands, init, state, sensor), states
+
+    @property
+    def qpos_slice(self) -> slice:
+        """Where qpos (nq,) sits in a full physics state vector (after the time entry)."""
+        return slice(self._qpos_adr_state, self._qpos_adr_state + self.model.nq)
+
+    def _simulate(self, commands, object_xz, obstacle, initial_state, object_force):
+        """One ``mujoco.rollout`` call: returns (commands, initial states, states, sensordata)."""
         commands = np.ascontiguousarray(commands, dtype=np.float64)
         if commands.ndim != 3 or commands.shape[2] != 2:
             raise ValueError(f"commands must have shape (nbatch, nstep, 2), got {commands.shape}")
@@ -198,7 +226,7 @@ class RolloutEngine:
         runner = mj_rollout.rollout if self._pool is None else self._pool.rollout
         datas = self._datas[0] if self._pool is None else self._datas
         state, sensor = runner(model, datas, init, control, control_spec=int(spec), initial_warmstart=warm)
-        return self._trajectory(commands, init, state, sensor)
+        return commands, init, state, sensor
 
     def _trajectory(self, commands: np.ndarray, init: np.ndarray, state: np.ndarray,
                     sensor: np.ndarray) -> Trajectory:

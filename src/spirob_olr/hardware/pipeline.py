@@ -1,0 +1,87 @@
+"""The hardware stage's work: trials from the refined records, obstacles, the twin runs, metrics.
+
+The stage script reads the records and the config and hands them in; this
+module writes the exported files, the manifest, the run directories and
+the per-trial results under the directories it is given.
+"""
+
+from __future__ import annotations
+
+from pathlib import Path
+from typing import Any, Callable, Mapping, Optional, Sequence
+
+from joblib import Parallel, delayed
+
+from ..config import scene_from_cfg
+from ..pipeline.parallel import write_json_atomic
+from .export import write_manifest
+from .protocol import evaluate_real_video, run_trial
+from .report import summarize
+from .spec import hardware_from_cfg
+from .trials import add_obstacles, select_trials
+
+__all__ = ["run_hardware_protocol", "hardware_summary"]
+
+
+def hardware_summary(cfg: Mapping[str, Any]) -> dict:
+    """The settings the report states (rates, limits, camera, trial counts)."""
+    hw = hardware_from_cfg(cfg)
+    cam = hw.camera
+    return {"rate_hz": hw.export.rate_hz, "max_rate_mm_s": hw.export.max_rate_mm_s, "settle_s": hw.export.settle_s,
+            "stroke_mm": float(cfg["robot"]["stroke_mm"]), "n_grasp": hw.trials.n_grasp,
+            "n_throw": hw.trials.n_throw_per_direction, "fps": cam.fps, "execution_fps": cam.execution_fps,
+            "camera": f"{cam.width_px}x{cam.height_px} px, grid {1000 * cam.grid_spacing_m:g} mm"}
+
+
+def run_hardware_protocol(cfg: Mapping[str, Any], records_by_setting: Mapping[str, Sequence[dict]],
+                          export_dir: Path, run_dir: Path, skipped: Optional[Mapping[str, str]] = None,
+                          progress: Callable[[str], None] = print) -> tuple[dict, list[dict], dict]:
+    """Select, re-refine (obstacles), export, run on the twin, evaluate; returns (metrics, results, timing).
+
+    records_by_setting: {setting: refined records in order}; the first N of
+    each (``hardware.trials``) become trials. Writes
+    ``export_dir/<trial_id>.csv`` + ``manifest.json`` and
+    ``run_dir/<trial_id>/...`` + ``run_dir/trials.json``.
+    """
+    hw = hardware_from_cfg(cfg)
+    scene = scene_from_cfg(cfg)
+    trials = select_trials(records_by_setting, hw.trials)
+    if not trials:
+        raise ValueError("no hardware trials: every setting is missing or empty")
+    add_obstacles(cfg, trials, hw.obstacle, scene.design.units(), float(scene.object.radius_m), progress)
+    export_dir, run_dir = Path(export_dir), Path(run_dir)
+    export_dir.mkdir(parents=True, exist_ok=True)
+    run_dir.mkdir(parents=True, exist_ok=True)
+    jobs = (delayed(run_trial)(dict(cfg), hw, t, str(export_dir), str(run_dir)) for t in trials)
+    results = []
+    for r in Parallel(n_jobs=min(hw.n_jobs, len(trials)), return_as="generator")(jobs):
+        progress(f"{r['trial_id']}: factor {r['export']['factor']:.2f}, {r['export']['duration_s']:.1f} s; "
+                 f"simulator {'success' if r['sim']['success'] else 'FAIL'}, video "
+                 f"{'success' if r['video']['success'] else 'fail'} ({r['video']['reason']})")
+        results.append(r)
+    write_manifest([r["export"] for r in results], export_dir / "manifest.json")
+    timing = {r["trial_id"]: r.pop("timing") for r in results}
+    write_json_atomic(run_dir / "trials.json", results)
+    settings = list(dict.fromkeys(t.setting for t in trials))
+    metrics = summarize(results, settings, skipped or {})
+    if hw.real_video_dir:
+        metrics["real"] = _real_run(cfg, hw, results)
+    return metrics, results, timing
+
+
+def _real_run(cfg, hw, results: Sequence[dict]) -> dict:
+    """Evaluate supplied real-run videos ``<real_video_dir>/<trial_id>.mp4`` (missing ones are listed)."""
+    from ..conditions import TaskCondition
+
+    out: dict[str, Any] = {"missing": []}
+    for r in results:
+        path = Path(hw.real_video_dir) / f"{r['trial_id']}.mp4"
+        if not path.is_file():
+            out["missing"].append(r["trial_id"])
+            continue
+        ev = evaluate_real_video(cfg, hw, TaskCondition.from_dict(r["condition"]), path)
+        s = out.setdefault(r["setting"], {"n": 0, "successes": 0, "trials": {}})
+        s["n"] += 1
+        s["successes"] += int(ev["success"])
+        s["trials"][r["trial_id"]] = ev
+    return out

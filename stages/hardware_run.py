@@ -1,0 +1,67 @@
+"""DVC stage ``hardware_run``: the paper's hardware protocol on the simulated twin (by default).
+
+Reads the refined records ``results/refine_eval/<setting>/cmaes/*.json``
+(condition-id order; a missing setting is skipped with a message), exports
+the first N per setting to 100 Hz rate-limited files, runs them on the
+twin, evaluates the videos, and writes ``reports/hardware.md``,
+``metrics/hardware.json`` (deterministic) and ``metrics/timing/hardware.json``.
+``--records DIR`` reads the records from ``DIR/<setting>/cmaes`` instead;
+``--out DIR`` writes everything under DIR instead of the repository (and
+logs no MLflow run): a trial run outside the pipeline.
+"""
+
+import argparse
+import contextlib
+import json
+import time
+from pathlib import Path
+
+from common import ROOT, load_params, log_metrics, stage_run, write_json
+
+from spirob_olr.hardware.pipeline import hardware_summary, run_hardware_protocol
+from spirob_olr.hardware.report import hardware_report
+
+SETTINGS = ("grasp", "throw135", "throw45", "throw90")
+
+
+def read_setting_records(records_root: Path, settings) -> tuple[dict, dict]:
+    records, skipped = {}, {}
+    for setting in settings:
+        directory = records_root / setting / "cmaes"
+        files = sorted(directory.glob("*.json")) if directory.is_dir() else []
+        if not files:
+            where = directory.relative_to(ROOT) if directory.is_relative_to(ROOT) else directory
+            skipped[setting] = f"no records in {where}"
+            print(f"hardware_run: skipping {setting}: {skipped[setting]}")
+            continue
+        records[setting] = [json.loads(f.read_text()) for f in files]
+    return records, skipped
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__)
+    parser.add_argument("--records", type=Path, default=ROOT / "results" / "refine_eval")
+    parser.add_argument("--out", type=Path, default=ROOT)
+    args = parser.parse_args()
+    out = args.out.resolve()
+    cfg = load_params()
+    settings = [s for s in (cfg.get("settings") or {}) if s in SETTINGS] or list(SETTINGS)
+    records, skipped = read_setting_records(args.records, settings)
+    start = time.perf_counter()
+    tracked = out == ROOT
+    with stage_run(cfg, "hardware_run", ("hardware", "robot", "success")) if tracked else contextlib.nullcontext():
+        metrics, results, timing = run_hardware_protocol(
+            cfg, records, out / "data" / "hardware" / "export", out / "results" / "hardware", skipped)
+        write_json(out / "metrics" / "hardware.json", metrics)
+        write_json(out / "metrics" / "timing" / "hardware.json",
+                   {"total_wall_time_s": time.perf_counter() - start, "trials": timing})
+        (out / "reports").mkdir(parents=True, exist_ok=True)
+        (out / "reports" / "hardware.md").write_text(
+            hardware_report(metrics, results, hardware_summary(cfg), metrics.get("real")))
+        if tracked:
+            log_metrics({"sim_successes": metrics["sim_successes"], "video_successes": metrics["video_successes"],
+                         "n_trials": metrics["n_trials"]})
+
+
+if __name__ == "__main__":
+    main()

@@ -1,0 +1,448 @@
+"""Hardware protocol: 100 Hz export with rate-limit rescaling, re-verification, drivers and the runner.
+
+The Dynamixel backend is tested through dynamixel-sdk's real packet layer
+against a fake protocol-2.0 servo pair on a pseudo-terminal (no motor is
+attached here): the SDK opens the pty like a USB adapter, and the fake
+parses every instruction packet, checks its CRC and answers with status
+packets.
+"""
+
+import math
+import os
+import select
+import threading
+
+import numpy as np
+import pytest
+from hypothesis import given, settings
+from hypothesis import strategies as st
+
+from spirob_olr.actuation import DEFAULT_BOUNDS, tendon_commands
+from spirob_olr.conditions import TaskCondition, overlaps_rest_pose
+from spirob_olr.hardware.drivers import DriverError, DynamixelDriver, MotorDriver, SimTwinDriver, VirtualClock
+from spirob_olr.hardware.export import (export_p, export_profile, peak_rate_mm_s, read_trial_csv, sample_rate_mm_s,
+                                        write_trial_csv, zoh_commands)
+from spirob_olr.hardware.runner import execute_trial
+from spirob_olr.hardware.spec import (DynamixelSpec, ExportSpec, HardwareError, ObstaclePlan, TrialPlan,
+                                      hardware_from_cfg)
+from spirob_olr.hardware.trials import place_obstacle, select_trials
+from spirob_olr.hardware.verify import reverify
+from spirob_olr.pipeline.physics import PROBE_OBJECT
+from spirob_olr.problem import Problem
+from spirob_olr.robot import SceneSpec
+from spirob_olr.robot.design import DesignError
+from spirob_olr.sim import RolloutEngine
+
+STROKE = 320.0
+SPEC = ExportSpec()  # 100 Hz, 80 mm/s, 20 fine samples per period, 0.5 s settle
+T = 3.5
+
+
+@pytest.fixture(scope="module")
+def engine():
+    return RolloutEngine(SceneSpec(), nthread=2)
+
+
+# ---------------------------------------------------------------- export
+
+p_strategy = st.lists(st.floats(0.0, 1.0), min_size=24, max_size=24).map(
+    lambda x: DEFAULT_BOUNDS.lower + np.array(x) * (DEFAULT_BOUNDS.upper - DEFAULT_BOUNDS.lower))
+
+
+@settings(max_examples=30, deadline=None)
+@given(p=p_strategy)
+def test_export_never_exceeds_rate_or_stroke_and_keeps_the_normalized_profile(p):
+    trial = export_p(p, T, STROKE, SPEC)
+    mm = trial.displacement_mm
+    assert sample_rate_mm_s(mm, SPEC.rate_hz) <= SPEC.max_rate_mm_s * (1 + 1e-9)
+    assert mm.min() >= 0.0 and mm.max() <= STROKE
+    assert np.allclose(mm[0], 0.0)  # a file starts from slack, so the first command is within the limit too
+    np.testing.assert_allclose(np.diff(trial.times_s), 1.0 / SPEC.rate_hz)
+    assert trial.factor >= 1.0
+    # after the lead-in the file is p's profile on the stretched horizon, sample for sample
+    start = int(round(trial.profile_start_s * SPEC.rate_hz))
+    t = trial.times_s[start:] - trial.profile_start_s
+    horizon = trial.factor * T
+    expected = STROKE * tendon_commands(p, np.minimum(t, horizon), horizon)[0]
+    np.testing.assert_allclose(mm[start:], expected, atol=1e-9)
+    # the profile shape in normalized time is the original's
+    s = np.minimum(t / horizon, 1.0)
+    np.testing.assert_allclose(mm[start:], STROKE * tendon_commands(p, s * T, T)[0], atol=1e-9)
+
+
+@settings(max_examples=30, deadline=None)
+@given(p=p_strategy)
+def test_the_factor_is_the_smallest_that_meets_the_limit(p):
+    trial = export_p(p, T, STROKE, SPEC)
+    if trial.factor > 1.0:
+        def rate_at(f):  # fine-grid peak rate (mm/s) of the profile stretched to the horizon f T
+            return peak_rate_mm_s(lambda s: STROKE * tendon_commands(p, s * T, T)[0], f * T, SPEC)
+        assert rate_at(0.98 * trial.factor) > SPEC.max_rate_mm_s
+        # f = peak / limit, raised slightly only where a 100 Hz sample pair straddles a peak the fine grid missed
+        assert 1.0 <= trial.factor / (trial.peak_rate_before_mm_s / SPEC.max_rate_mm_s) < 1.01
+
+
+@settings(max_examples=40, deadline=None)
+@given(k=st.integers(1, 4), frac=st.floats(0.05, 0.95), phase=st.floats(0, 2 * math.pi),
+       from_slack=st.booleans())
+def test_a_profile_within_the_limit_is_unchanged(k, frac, phase, from_slack):
+    """Sines with a peak rate below the limit: factor 1 and the profile's own 100 Hz samples."""
+    amp = frac * SPEC.max_rate_mm_s * T / (2 * math.pi * k)  # peak rate 2 pi k A / T = frac * limit
+
+    def profile(s):
+        w = 2 * math.pi * k * np.asarray(s)
+        y = amp * (1 - np.cos(w)) if from_slack else 100.0 + amp * np.sin(w + phase)
+        return np.column_stack([y, 0.5 * y])
+
+    trial = export_profile(profile, T, STROKE, SPEC)
+    assert trial.factor == 1.0
+    start = int(round(trial.profile_start_s * SPEC.rate_hz))
+    own = profile(np.arange(int(T * SPEC.rate_hz) + 1) / (T * SPEC.rate_hz))
+    np.testing.assert_allclose(trial.displacement_mm[start:], own, rtol=0, atol=1e-9)
+    if from_slack:  # a profile that starts at slack needs no lead-in: the file is the profile
+        assert start == 0 and trial.displacement_mm.shape == own.shape
+    else:  # the lead-in from slack is within the limit and ends at the profile's first value
+        assert sample_rate_mm_s(trial.displacement_mm[:start + 1], SPEC.rate_hz) <= SPEC.max_rate_mm_s + 1e-9
+
+
+def test_a_ramp_is_stretched_by_its_rate_over_the_limit():
+    """0 -> 320 mm in 1 s of a 3.5 s horizon is 320 mm/s: four times the limit."""
+    trial = export_profile(lambda s: np.column_stack([STROKE * np.clip((s * T - 1.0), 0, 1), 0 * s]), T, STROKE,
+                           SPEC)
+    assert trial.factor == pytest.approx(4.0, rel=1e-6)
+    assert trial.duration_s == pytest.approx(4 * T, abs=0.011)
+    assert trial.profile_start_s == 0.0
+
+
+def test_a_profile_outside_the_stroke_is_refused():
+    with pytest.raises(HardwareError, match="leaves the stroke"):
+        export_profile(lambda s: np.column_stack([400.0 * s, 0 * s]), T, STROKE, SPEC)
+
+
+def test_csv_round_trip_keeps_the_limit(tmp_path):
+    p = DEFAULT_BOUNDS.lower + 0.7 * (DEFAULT_BOUNDS.upper - DEFAULT_BOUNDS.lower)
+    trial = export_p(p, T, STROKE, SPEC)
+    t, mm = read_trial_csv(write_trial_csv(trial, tmp_path / "trial.csv"))
+    np.testing.assert_allclose(mm, trial.displacement_mm, atol=1e-8)
+    assert sample_rate_mm_s(mm, 100.0) <= SPEC.max_rate_mm_s + 1e-5
+    (tmp_path / "bad.csv").write_text("t,u_L,u_R\n0,0,0\n")
+    with pytest.raises(HardwareError, match="header"):
+        read_trial_csv(tmp_path / "bad.csv")
+
+
+def test_zero_order_hold_holds_each_command_for_its_period():
+    times = np.arange(4) / 100.0
+    mm = np.array([[0, 0], [32, 16], [64, 32], [96, 48]], dtype=float)
+    u = zoh_commands(times, mm, STROKE, 0.002, duration_s=0.04)
+    assert u.shape == (20, 2)
+    np.testing.assert_allclose(u[:5], 0.0)
+    np.testing.assert_allclose(u[5:10], [[0.1, 0.05]] * 5)  # step 5 is t = 0.01 s: the second command
+    np.testing.assert_allclose(u[15:], [[0.3, 0.15]] * 5)
+
+
+@pytest.mark.parametrize("bad, match", [({"export": {"max_rate_mm_s": -1}}, "max_rate_mm_s"),
+                                        ({"camera": {"width_px": 300}}, "width_px"),
+                                        ({"backend": "ros"}, "backend"),
+                                        ({"dynamixel": {"ids": [1, 1]}}, "ids"),
+                                        ({"tracker": {"fps": 3}}, "tracker.fps")])
+def test_bad_hardware_settings_are_named(bad, match):
+    with pytest.raises(DesignError, match=match):
+        hardware_from_cfg({"hardware": bad})
+
+
+# ---------------------------------------------------------------- re-verification (physics)
+
+def _problem(engine, condition):
+    return Problem(engine=engine, condition=condition, bounds=DEFAULT_BOUNDS, horizon_s=T, verify_timestep_divisor=2)
+
+
+def test_a_slow_curl_still_grasps_after_rescaling(engine):
+    """The probe grasp (0 -> full left pull in 2 s, 160 mm/s) stretched 2x is quasi-static: still a grasp."""
+    trial = export_profile(lambda s: np.column_stack([STROKE * np.clip(s * T / 2.0, 0, 1), 0 * s]), T, STROKE, SPEC)
+    assert trial.factor == pytest.approx(2.0, rel=1e-6)
+    out = reverify(_problem(engine, TaskCondition.grasp(*PROBE_OBJECT)), trial.times_s, trial.displacement_mm,
+                   STROKE)
+    assert out["success"] and out["duration_s"] == pytest.approx(2 * T, abs=0.02)
+
+
+def test_rescaling_a_strike_slows_the_release_and_is_flagged(engine):
+    """A 0.4 s pull that strikes the object at 1.4 m/s; stretched to 80 mm/s the body only nudges it."""
+    horizon = 1.2
+
+    def strike(s):
+        return np.column_stack([0.75 * STROKE * np.clip((s * horizon - 0.1) / 0.4, 0, 1), 0 * s])
+
+    cond = TaskCondition.throw(-0.08, 0.35, 235.0, 0.5)  # toward -x, -z: where the strike sends it
+    fast = export_profile(strike, horizon, STROKE, ExportSpec(max_rate_mm_s=1e6))
+    slow = export_profile(strike, horizon, STROKE, SPEC)
+    assert fast.factor == 1.0 and slow.factor == pytest.approx(600.0 / 80.0, rel=1e-3)
+    problem = Problem(engine=engine, condition=cond, bounds=DEFAULT_BOUNDS, horizon_s=horizon)
+    before = reverify(problem, fast.times_s, fast.displacement_mm, STROKE)
+    after = reverify(problem, slow.times_s, slow.displacement_mm, STROKE)
+    assert before["release_speed_mps"] > 1.0 and before["success"]
+    assert not after["success"]  # flagged, not hidden
+    assert after["release_speed_mps"] is None or after["release_speed_mps"] < 0.5 * before["release_speed_mps"]
+
+
+# ---------------------------------------------------------------- trials and obstacles
+
+def test_trials_take_the_first_successful_records_per_setting():
+    grasp = [{"condition": TaskCondition.grasp(0.1 * i, 0.3).to_dict(), "p": [0.5] * 24, "success": i != 1}
+             for i in range(4)]
+    throw = [{"condition": TaskCondition.throw(0.0, 0.3, 90.0, 0.2).to_dict(), "p": [0.5] * 24, "success": True}]
+    trials = select_trials({"grasp": grasp, "throw90": throw}, TrialPlan(n_grasp=2, n_throw_per_direction=3))
+    assert [t.trial_id for t in trials] == ["grasp_00", "grasp_01", "throw90_00"]
+    assert [t.condition.object_x_m for t in trials[:2]] == [0.0, pytest.approx(0.2)]  # record 1 failed
+    with pytest.raises(HardwareError, match="24"):
+        select_trials({"grasp": [{**grasp[0], "p": [0.5] * 3}]}, TrialPlan())
+
+
+def test_the_obstacle_sits_beside_the_target_clear_of_robot_and_object():
+    units = SceneSpec().design.units()
+    plan = ObstaclePlan(clearance_m=0.05)
+    for x, z in [(0.1, 0.3), (-0.15, 0.1), (0.0, 0.4), (0.05, 0.05)]:
+        obs = place_obstacle(TaskCondition.grasp(x, z), plan, units, 0.015)
+        assert obs is not None
+        gap = math.hypot(obs.x_m - x, obs.z_m - z) - 0.015 - obs.radius_m
+        assert gap == pytest.approx(0.05)
+        assert not overlaps_rest_pose(units, obs.x_m, obs.z_m, obs.radius_m)
+
+
+# ---------------------------------------------------------------- driver safety layer and runner
+
+class RecordingDriver(MotorDriver):
+    name = "recording"
+
+    def __init__(self, fail_at=None, **kw):
+        super().__init__(STROKE, 80.0, 100.0, **kw)
+        self.written, self.fail_at, self.closed = [], fail_at, False
+
+    def _open(self):
+        pass
+
+    def _write(self, command_mm):
+        if self.fail_at is not None and len(self.written) == self.fail_at:
+            self.fail_at = None
+            raise DriverError("bus error")
+        self.written.append(command_mm.copy())
+
+    def _close(self):
+        self.closed = True
+
+
+def test_the_driver_enforces_stroke_and_rate_whatever_it_is_sent():
+    d = RecordingDriver()
+    d.open()
+    sent, changed = d.send(500.0, -3.0)  # beyond the stroke, and a jump from slack
+    assert changed and np.allclose(sent, [0.8, 0.0])  # 80 mm/s at 100 Hz: 0.8 mm per command
+    for _ in range(1000):
+        d.send(500.0, 0.0)
+    assert d.last_mm[0] == pytest.approx(STROKE)
+    assert np.abs(np.diff(np.array(d.written), axis=0)).max() <= 0.8 + 1e-12
+    with pytest.raises(DriverError, match="finite"):
+        d.send(float("nan"), 0.0)
+    ramp = d.slack_ramp()
+    assert ramp[-1].tolist() == [0.0, 0.0] and np.abs(np.diff(ramp, axis=0)).max() <= 0.8 + 1e-12
+
+
+class InterruptingClock(VirtualClock):
+    """Ctrl-C arrives while the runner waits for command ``at``."""
+
+    def __init__(self, at_s):
+        super().__init__()
+        self.at_s = at_s
+
+    def sleep_until(self, t_s):
+        if self.at_s is not None and t_s >= self.at_s:
+            self.at_s = None
+            raise KeyboardInterrupt
+        super().sleep_until(t_s)
+
+
+def _ramp_file(n=200, top=120.0):
+    times = np.arange(n) / 100.0
+    y = np.minimum(np.arange(n) * 0.8, top)
+    return times, np.column_stack([y, 0.5 * y])
+
+
+@pytest.mark.parametrize("failure", ["ctrl-c", "device error"])
+def test_an_interrupted_trial_returns_both_tendons_to_slack(failure):
+    times, mm = _ramp_file()
+    d = RecordingDriver(fail_at=150 if failure == "device error" else None)
+    clock = InterruptingClock(1.5 if failure == "ctrl-c" else None)
+    with pytest.raises(KeyboardInterrupt if failure == "ctrl-c" else DriverError):
+        execute_trial(d, times, mm, clock, "t")
+    written = np.array(d.written)
+    assert written[-1].tolist() == [0.0, 0.0] and d.closed
+    assert np.abs(np.diff(written, axis=0)).max() <= 0.8 + 1e-9  # the way down respects the rate limit too
+
+
+def test_the_runner_logs_every_command_and_its_time():
+    times, mm = _ramp_file(50)
+    log, twin = execute_trial(RecordingDriver(), times, mm, VirtualClock(), "t")
+    assert twin is None and log.completed and log.error is None and log.n_limited == 0
+    np.testing.assert_allclose(log.planned_s, times)
+    np.testing.assert_allclose(log.sent_s, times)
+    np.testing.assert_allclose(log.sent_mm, mm)
+    assert np.array(log.slack_mm)[-1].tolist() == [0.0, 0.0]
+    with pytest.raises(DriverError, match="k / 100"):
+        execute_trial(RecordingDriver(), times * 2, mm, VirtualClock(), "t")
+
+
+def test_the_twin_executes_the_file_like_the_replay(engine):
+    times, mm = _ramp_file(150, top=200.0)
+    cond = TaskCondition.grasp(*PROBE_OBJECT)
+    driver = SimTwinDriver(engine, PROBE_OBJECT, STROKE, 80.0, 100.0)
+    log, twin = execute_trial(driver, times, mm, VirtualClock(), "t")
+    replay = reverify(_problem(engine, cond), times, mm, STROKE)
+    direct = reverify(_problem(engine, cond), times, mm, STROKE, traj=twin.traj)
+    assert direct == replay
+    assert twin.traj.tip.shape[1] == 750  # 150 commands x 5 physics steps
+
+
+# ---------------------------------------------------------------- Dynamixel through the SDK on a pty
+
+def crc16(data: bytes) -> int:
+    """CRC-16 of Dynamixel protocol 2.0 (polynomial 0x8005, MSB first, initial 0)."""
+    crc = 0
+    for byte in data:
+        crc ^= byte << 8
+        for _ in range(8):
+            crc = ((crc << 1) ^ 0x8005) & 0xFFFF if crc & 0x8000 else (crc << 1) & 0xFFFF
+    return crc
+
+
+def _stuff(body: bytes) -> bytes:
+    return body.replace(b"\xff\xff\xfd", b"\xff\xff\xfd\xfd")
+
+
+class FakeDynamixelBus(threading.Thread):
+    """Two X-series servos answering protocol 2.0 on the master side of a pty."""
+
+    ADDR_TORQUE, ADDR_MODE, ADDR_GOAL, ADDR_PRESENT = 64, 11, 116, 132
+
+    def __init__(self, ids=(1, 2), present=(1000, -500)):
+        super().__init__(daemon=True)
+        self.master, self.slave = os.openpty()
+        self.port = os.ttyname(self.slave)
+        self.tables = {i: bytearray(256) for i in ids}
+        for i, pos in zip(ids, present, strict=True):
+            self.tables[i][self.ADDR_PRESENT:self.ADDR_PRESENT + 4] = int(pos).to_bytes(4, "little", signed=True)
+        self.goals = {i: [] for i in ids}
+        self.torque_log, self.bad_crc, self._halt, self._buf = [], 0, threading.Event(), b""
+
+    def _status(self, dxl_id, params=b"", error=0):
+        body = bytes([dxl_id]) + (len(params) + 4).to_bytes(2, "little") + bytes([0x55, error]) + _stuff(params)
+        packet = b"\xff\xff\xfd\x00" + body
+        os.write(self.master, packet + crc16(packet).to_bytes(2, "little"))
+
+    def _handle(self, dxl_id, inst, params):
+        if inst == 0x83:  # SYNC WRITE (broadcast, no reply): addr, len, then (id, data) per servo
+            addr, n = int.from_bytes(params[0:2], "little"), int.from_bytes(params[2:4], "little")
+            for k in range(4, len(params), n + 1):
+                self._write(params[k], addr, params[k + 1:k + 1 + n])
+            return
+        if dxl_id not in self.tables:
+            return  # nobody home: the SDK times out
+        if inst == 0x01:  # PING
+            self._status(dxl_id, (1020).to_bytes(2, "little") + bytes([52]))
+        elif inst == 0x02:  # READ
+            addr, n = int.from_bytes(params[0:2], "little"), int.from_bytes(params[2:4], "little")
+            self._status(dxl_id, bytes(self.tables[dxl_id][addr:addr + n]))
+        elif inst == 0x03:  # WRITE
+            self._write(dxl_id, int.from_bytes(params[0:2], "little"), params[2:])
+            self._status(dxl_id)
+
+    def _write(self, dxl_id, addr, data):
+        table = self.tables[dxl_id]
+        table[addr:addr + len(data)] = data
+        if addr == self.ADDR_GOAL:
+            goal = int.from_bytes(data, "little", signed=True)
+            self.goals[dxl_id].append(goal)
+            table[self.ADDR_PRESENT:self.ADDR_PRESENT + 4] = data  # an ideal servo reaches its goal
+        if addr == self.ADDR_TORQUE:
+            self.torque_log.append((dxl_id, data[0]))
+
+    def run(self):
+        while not self._halt.is_set():
+            ready, _, _ = select.select([self.master], [], [], 0.01)
+            if ready:
+                self._buf += os.read(self.master, 4096)
+            while True:
+                start = self._buf.find(b"\xff\xff\xfd\x00")
+                if start < 0 or len(self._buf) < start + 7:
+                    break
+                length = int.from_bytes(self._buf[start + 5:start + 7], "little")
+                end = start + 7 + length
+                if len(self._buf) < end:
+                    break
+                packet, self._buf = self._buf[start:end], self._buf[end:]
+                if crc16(packet[:-2]) != int.from_bytes(packet[-2:], "little"):
+                    self.bad_crc += 1
+                    continue
+                payload = packet[8:-2].replace(b"\xff\xff\xfd\xfd", b"\xff\xff\xfd")
+                self._handle(packet[4], packet[7], payload)
+
+    def close(self):
+        self._halt.set()
+        self.join(1.0)
+        os.close(self.master)
+        os.close(self.slave)
+
+
+@pytest.fixture
+def bus():
+    b = FakeDynamixelBus()
+    b.start()
+    yield b
+    b.close()
+
+
+def test_dynamixel_driver_streams_goal_positions_through_the_sdk(bus):
+    spec = DynamixelSpec(port=bus.port, baudrate=1_000_000, spool_radius_m=0.01, direction=(1, -1))
+    driver = DynamixelDriver(spec, STROKE, 80.0, 100.0)
+    times, mm = _ramp_file(40)
+    mm[25, 0] = 300.0  # a spike the exporter would never send: the driver must not pass it on
+    log, _ = execute_trial(driver, times, mm, VirtualClock(), "dxl")
+    assert bus.bad_crc == 0 and log.completed
+    zero = np.array([1000, -500])  # the positions read at open are slack
+    ticks_per_mm = 4096 / (2 * math.pi * 10.0)
+    sent = np.array(log.sent_mm)
+    expected = zero + np.rint(np.array([1, -1]) * sent * ticks_per_mm).astype(int)
+    np.testing.assert_array_equal(np.array(bus.goals[1][:40]), expected[:, 0])
+    np.testing.assert_array_equal(np.array(bus.goals[2][:40]), expected[:, 1])
+    assert log.n_limited == 1 and sent[25, 0] == pytest.approx(sent[24, 0] + 0.8)
+    assert bus.goals[1][-1] == 1000 and bus.goals[2][-1] == -500  # back to slack
+    assert bus.tables[1][FakeDynamixelBus.ADDR_MODE] == 4  # extended position mode
+    assert bus.torque_log[-2:] == [(1, 0), (2, 0)]  # torque off at the end
+
+
+def test_ctrl_c_on_the_dynamixel_ramps_the_servos_to_slack(bus):
+    driver = DynamixelDriver(DynamixelSpec(port=bus.port), STROKE, 80.0, 100.0)
+    times, mm = _ramp_file(100)
+    with pytest.raises(KeyboardInterrupt):
+        execute_trial(driver, times, mm, InterruptingClock(0.6), "dxl")
+    assert bus.goals[1][-1] == 1000 and bus.goals[2][-1] == -500
+    ticks_per_mm = 4096 / (2 * math.pi * 10.0)
+    steps = np.abs(np.diff(np.array(bus.goals[1]))) / ticks_per_mm
+    assert steps.max() <= 0.8 + 1.0 / ticks_per_mm  # mm per command, plus one tick of rounding
+
+
+def test_dynamixel_errors_name_the_device(bus):
+    with pytest.raises(DriverError, match="ping ID 7"):
+        DynamixelDriver(DynamixelSpec(port=bus.port, ids=(7, 2)), STROKE, 80.0, 100.0).open()
+    with pytest.raises(DriverError, match="cannot open the serial port"):
+        DynamixelDriver(DynamixelSpec(port="/dev/does-not-exist"), STROKE, 80.0, 100.0).open()
+    with pytest.raises(DriverError, match="extended position"):
+        DynamixelDriver(DynamixelSpec(operating_mode=3), STROKE, 80.0, 100.0)
+
+
+def test_dynamixel_dry_run_touches_no_port():
+    driver = DynamixelDriver(DynamixelSpec(port="/dev/does-not-exist", zero_ticks=(10, 20)), STROKE, 80.0, 100.0,
+                             dry_run=True)
+    times, mm = _ramp_file(20)
+    log, _ = execute_trial(driver, times, mm, VirtualClock(), "dry")
+    assert log.dry_run and log.completed
+    ticks = np.array(log.extra["ticks_sent"])
+    assert ticks[0].tolist() == [10, 20] and ticks[-1].tolist() == [10, 20]
+    assert ticks.shape[0] == len(log.sent_mm) + len(log.slack_mm)

@@ -1,0 +1,165 @@
+"""Offscreen rendering (MuJoCo, EGL) and the video evaluation checked against the simulator's ground truth.
+
+Nothing here is skipped when rendering is unavailable: a missing EGL/OSMesa
+is a failure with the install hint in the message.
+"""
+
+import math
+
+import imageio.v2 as imageio
+import numpy as np
+import pytest
+
+from spirob_olr.conditions import TaskCondition
+from spirob_olr.hardware.calibration import calibrate_grid
+from spirob_olr.hardware.spec import CameraSpec, HardwareError, TrackerSpec
+from spirob_olr.hardware.tracking import observe_frame
+from spirob_olr.hardware.video_eval import evaluate_frames, evaluate_video
+from spirob_olr.objectives import find_release, release_direction_error_deg
+from spirob_olr.pipeline.physics import PROBE_OBJECT, ramp_commands
+from spirob_olr.robot import SceneSpec
+from spirob_olr.sim import RolloutEngine
+from spirob_olr.success import GraspSuccessSpec
+from spirob_olr.viz.video import OffscreenRenderer, frame_indices, render_rollout, render_states, twin_model
+
+CAM = CameraSpec()  # 320 x 320 px, 20 mm grid
+TRACKER = TrackerSpec()
+SIZE = CAM.width_px
+FOCAL_PX = (SIZE / 2) / math.tan(math.radians(35.0 / 2))  # the MJCF overhead camera: fovy 35 deg
+CAM_Y, CAM_Z = 1.3, 0.17  # its position above the robot plane (y) and over the table (z)
+
+
+def pinhole_px(xz, height_above_plane=0.0):
+    """Pixel (column, row) of world points (n, 2) at height y above the robot plane (pixel centres integer)."""
+    xz = np.atleast_2d(xz)
+    d = CAM_Y - height_above_plane
+    return np.column_stack([(SIZE - 1) / 2 + FOCAL_PX * xz[:, 0] / d,
+                            (SIZE - 1) / 2 + FOCAL_PX * (xz[:, 1] - CAM_Z) / d])
+
+
+@pytest.fixture(scope="module")
+def engine():
+    return RolloutEngine(SceneSpec(), nthread=2)
+
+
+@pytest.fixture(scope="module")
+def renderer(engine):
+    with OffscreenRenderer(twin_model(engine.model, CAM.grid_spacing_m, CAM.grid_line_width_m), SIZE, SIZE) as r:
+        yield r
+
+
+def _qpos(engine, object_xz):
+    q = np.zeros(engine.model.nq)
+    adr = engine.model.jnt_qposadr[engine.model.joint("object_x").id]
+    q[adr:adr + 2] = object_xz
+    return q
+
+
+def test_rendering_is_headless_egl(renderer):
+    frame = renderer.render(np.zeros(renderer.model.nq))
+    assert renderer.backend == "egl"
+    assert frame.shape == (SIZE, SIZE, 3) and frame.dtype == np.uint8 and frame.std() > 5
+
+
+def test_states_of_a_rollout_match_its_trajectory(engine):
+    cmds = ramp_commands(engine, 0.2, 0.1, 1.0, 0.0)[None]
+    traj, states = engine.run_with_states(cmds, PROBE_OBJECT)
+    plain = engine.run(cmds, PROBE_OBJECT)
+    np.testing.assert_array_equal(traj.tip, plain.tip)
+    assert states.shape == (1, len(traj.times), engine.nstate)
+    q = states[0][:, engine.qpos_slice]
+    np.testing.assert_allclose(q[:, :engine.n_units], traj.joint_angle[0])  # the same time axis
+    np.testing.assert_allclose(states[0, :, 0], traj.times, atol=1e-12)
+
+
+def test_the_mat_grid_calibrates_to_the_camera_projection(renderer, engine):
+    """The rendered grid, fitted by the calibration, gives the pinhole camera's scale and mapping."""
+    cal = calibrate_grid(renderer.render(_qpos(engine, (1.0, 1.0))), CAM, TRACKER)
+    table_px_per_m = FOCAL_PX / (CAM_Y + SceneSpec().design.thickness_m / 2)
+    np.testing.assert_allclose(cal.px_per_m, table_px_per_m, rtol=2e-3)
+    assert abs(cal.angle_deg) < 0.05
+    pts = np.array([[0.0, 0.17], [0.15, 0.4], [-0.2, -0.05], [0.25, 0.0]])
+    np.testing.assert_allclose(cal.to_pixels(pts, 0.0075), pinhole_px(pts), atol=0.3)  # table top: 7.5 mm below
+    np.testing.assert_allclose(cal.to_world(pinhole_px(pts, 0.015), 0.0225), pts, atol=2e-4)  # a raised point
+
+
+def test_a_frame_without_a_grid_is_refused():
+    flat = np.full((SIZE, SIZE, 3), 120, np.uint8)
+    with pytest.raises(HardwareError, match="grid"):
+        calibrate_grid(flat, CAM, TRACKER)
+
+
+def test_the_tracker_finds_the_object_within_a_millimetre(renderer, engine):
+    cal = calibrate_grid(renderer.render(_qpos(engine, (1.0, 1.0))), CAM, TRACKER)
+    for xz in [(0.2, 0.4), (-0.2, -0.05), (0.05, 0.25), (-0.15, 0.35)]:
+        obs = observe_frame(renderer.render(_qpos(engine, xz)), TRACKER)
+        est = cal.to_world(obs.object_px, TRACKER.object_height_m)[0]
+        assert np.linalg.norm(est - xz) < 1e-3, (xz, est)
+
+
+def test_render_rollout_writes_mp4_and_gif(engine, tmp_path):
+    cmds = ramp_commands(engine, 0.3, 0.2, 1.0, 0.0)
+    traj, path = render_rollout(engine, cmds, PROBE_OBJECT, tmp_path / "a.mp4", CAM, fps=50)
+    reader = imageio.get_reader(path, format="FFMPEG")
+    frames = [f for f in reader]
+    assert reader.get_meta_data()["fps"] == pytest.approx(50)
+    assert len(frames) == len(frame_indices(len(traj.times), engine.timestep, 50)) == 15
+    assert frames[0].shape == (SIZE, SIZE, 3)
+    moving = ramp_commands(engine, 0.3, 0.05, 1.0, 0.0)  # a frame that repeats the last would be merged in a GIF
+    _, gif = render_rollout(engine, moving, PROBE_OBJECT, tmp_path / "a.gif", CAM, fps=10, size=(160, 160))
+    assert len(imageio.mimread(gif)) == 3
+    with pytest.raises(Exception, match="mp4 or .gif"):
+        render_rollout(engine, cmds, PROBE_OBJECT, tmp_path / "a.avi", CAM)
+
+
+def _strike(engine, horizon=1.2):
+    """A 0.4 s pull to u_L = 0.75 that strikes an object at (-0.08, 0.35) m: released at about 1.4 m/s."""
+    t = np.arange(engine.nstep_for(horizon)) * engine.timestep
+    return np.stack([0.75 * np.clip((t - 0.1) / 0.4, 0, 1), 0 * t], axis=-1)
+
+
+def test_the_release_velocity_from_the_video_matches_the_simulator(engine, tmp_path):
+    traj, path = render_rollout(engine, _strike(engine), (-0.08, 0.35), tmp_path / "strike.mp4", CAM, fps=100)
+    _, t_plus = find_release(traj.contact)
+    v_sim = traj.object_vel[0, t_plus[0]]
+    direction = math.degrees(math.atan2(v_sim[1], v_sim[0]))
+    cond = TaskCondition.throw(-0.08, 0.35, direction + 3.0, 1.0)  # 3 deg off: a success in both
+    ev = evaluate_video(path, cond, CAM, TRACKER, GraspSuccessSpec(), 5.0, 0.015)
+    assert ev.velocity_mps is not None
+    v = np.asarray(ev.velocity_mps)
+    assert np.linalg.norm(v - v_sim) < 0.1 * np.linalg.norm(v_sim)
+    assert release_direction_error_deg(v[None], v_sim)[0] < 3.0
+    # the free slide is fitted back to where the track leaves it: within a few frames of the separation
+    assert abs(ev.release_time_s - traj.times[t_plus[0]]) < 0.03
+    assert ev.success and ev.direction_error_deg == pytest.approx(3.0, abs=3.0)
+    k = frame_indices(len(traj.times), engine.timestep, 100)
+    err = np.linalg.norm(ev.object_xz - traj.object_pos[0, k], axis=1)
+    assert np.nanmean(err) < 1e-3 and np.isfinite(err).mean() > 0.9
+    slow = TaskCondition.throw(-0.08, 0.35, direction, 3.0)  # faster than it went: the video says fail
+    assert not evaluate_video(path, slow, CAM, TRACKER, GraspSuccessSpec(), 5.0, 0.015).success
+
+
+def test_a_held_object_is_a_grasp_in_the_video_and_a_far_one_is_not(engine, renderer):
+    cmds = ramp_commands(engine, 3.5, 2.0, 1.0, 0.0)[None]
+    verdicts = []
+    for xz in (PROBE_OBJECT, (0.2, 0.3)):
+        _, states = engine.run_with_states(cmds, xz)
+        k = frame_indices(states.shape[1], engine.timestep, 20)
+        frames = (renderer.render(states[0, i, engine.qpos_slice]) for i in k)
+        ev = evaluate_frames(frames, 20.0, TaskCondition.grasp(*xz), CAM, TRACKER, GraspSuccessSpec(), 5.0, 0.015)
+        verdicts.append((ev.success, ev.reason))
+    assert verdicts[0] == (True, "ok")
+    assert verdicts[1][0] is False and "no contact" in verdicts[1][1]
+
+
+def test_render_states_checks_its_input(engine, tmp_path):
+    with pytest.raises(Exception, match="states must have shape"):
+        render_states(engine, np.zeros((3, 2)), tmp_path / "x.mp4", CAM)
+
+
+def test_cli_render_writes_a_video(tmp_path):
+    from spirob_olr.cli import main
+
+    out = tmp_path / "clip.gif"
+    assert main(["render", "--constant", "1", "0", "--horizon", "0.2", "--fps", "20", "--out", str(out)]) == 0
+    assert len(imageio.mimread(out)) == 4
