@@ -56,7 +56,8 @@ def test_export_never_exceeds_rate_or_stroke_and_keeps_the_normalized_profile(p)
     mm = trial.displacement_mm
     assert sample_rate_mm_s(mm, SPEC.rate_hz) <= SPEC.max_rate_mm_s * (1 + 1e-9)
     assert mm.min() >= 0.0 and mm.max() <= STROKE
-    assert np.allclose(mm[0], 0.0)  # a file starts from slack, so the first command is within the limit too
+    # motors start from slack: the first command is within one step of it too
+    assert mm[0].max() <= SPEC.max_rate_mm_s / SPEC.rate_hz + 1e-9
     np.testing.assert_allclose(np.diff(trial.times_s), 1.0 / SPEC.rate_hz)
     assert trial.factor >= 1.0
     # after the lead-in the file is p's profile on the stretched horizon, sample for sample
@@ -101,8 +102,11 @@ def test_a_profile_within_the_limit_is_unchanged(k, frac, phase, from_slack):
     np.testing.assert_allclose(trial.displacement_mm[start:], own, rtol=0, atol=1e-9)
     if from_slack:  # a profile that starts at slack needs no lead-in: the file is the profile
         assert start == 0 and trial.displacement_mm.shape == own.shape
-    else:  # the lead-in from slack is within the limit and ends at the profile's first value
-        assert sample_rate_mm_s(trial.displacement_mm[:start + 1], SPEC.rate_hz) <= SPEC.max_rate_mm_s + 1e-9
+    else:  # the lead-in from slack is within the limit, and the body rests at the first value before the profile
+        lead = np.concatenate([np.zeros((1, 2)), trial.displacement_mm[:start + 1]])
+        assert sample_rate_mm_s(lead, SPEC.rate_hz) <= SPEC.max_rate_mm_s + 1e-9
+        np.testing.assert_array_equal(trial.displacement_mm[start - int(SPEC.settle_s * SPEC.rate_hz):start + 1],
+                                      np.repeat(own[:1], int(SPEC.settle_s * SPEC.rate_hz) + 1, axis=0))
 
 
 def test_a_ramp_is_stretched_by_its_rate_over_the_limit():

@@ -5,6 +5,7 @@ is a failure with the install hint in the message.
 """
 
 import math
+import os
 
 import imageio.v2 as imageio
 import numpy as np
@@ -57,7 +58,8 @@ def _qpos(engine, object_xz):
 
 def test_rendering_is_headless_egl(renderer):
     frame = renderer.render(np.zeros(renderer.model.nq))
-    assert renderer.backend == "egl"
+    assert os.environ["MUJOCO_GL"] in ("egl", "osmesa")  # spirob_olr.viz.video defaults it to egl
+    assert renderer.backend in ("egl", "osmesa")  # osmesa: the fallback where Mesa's EGL is missing
     assert frame.shape == (SIZE, SIZE, 3) and frame.dtype == np.uint8 and frame.std() > 5
 
 

@@ -18,7 +18,7 @@ never exceeds the limit, and a profile already within it is not touched.
 
 Motors start from slack (0 mm) while a refined profile may start anywhere
 in the stroke (the simulator steps to u(0) at t = 0). A file therefore
-begins with a lead-in: both cables ramp together from 0 mm to the
+begins with a lead-in: both cables ramp together from slack to the
 profile's first value at the rate limit, then hold it for ``settle_s``
 (the body settles), then the profile follows. The lead-in is part of the
 file, so the re-verification in simulation executes it too.
@@ -140,11 +140,14 @@ def sample_rate_mm_s(displacement_mm: np.ndarray, rate_hz: float) -> float:
 
 
 def lead_in(first_mm: np.ndarray, max_step_mm: float) -> np.ndarray:
-    """(m, 2) samples ramping both cables together from 0 mm toward ``first_mm`` (2,), each step at most
-    ``max_step_mm``; the first sample is 0 mm, and ``first_mm`` itself is the next sample (m = 0 at slack)."""
+    """(m - 1, 2) samples ramping both cables together from slack (0 mm, before the file) toward
+    ``first_mm`` (2,) in m equal steps of at most ``max_step_mm``; ``first_mm`` itself is the next sample.
+
+    Empty when the first value is within one step of slack (m <= 1).
+    """
     first = np.asarray(first_mm, dtype=float)
     m = int(math.ceil(float(first.max()) / max_step_mm - 1e-9)) if first.max() > 0 else 0
-    return np.arange(m)[:, None] / max(m, 1) * first[None, :]
+    return np.arange(1, m)[:, None] / m * first[None, :]
 
 
 def export_profile(profile: Profile, horizon_s: float, stroke_mm: float, spec: ExportSpec,
@@ -175,7 +178,8 @@ def export_profile(profile: Profile, horizon_s: float, stroke_mm: float, spec: E
                             f"[0, {stroke_mm}] mm")
     mm = np.clip(mm, 0.0, stroke_mm)
     ramp = lead_in(mm[0], spec.max_rate_mm_s / spec.rate_hz)
-    hold = np.repeat(mm[:1], int(round(spec.settle_s * spec.rate_hz)) if len(ramp) else 0, axis=0)
+    # the body settles at the first value before the profile starts (not needed from slack)
+    hold = np.repeat(mm[:1], int(round(spec.settle_s * spec.rate_hz)) if mm[0].max() > 0 else 0, axis=0)
     full = np.concatenate([ramp, hold, mm])
     return ExportedTrial(times_s=np.arange(len(full)) / spec.rate_hz, displacement_mm=full, factor=float(factor),
                          horizon_s=float(horizon_s), rate_hz=float(spec.rate_hz), stroke_mm=float(stroke_mm),

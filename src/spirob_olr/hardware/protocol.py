@@ -135,8 +135,8 @@ def run_trial(cfg: Mapping[str, Any], hw: HardwareConfig, trial: Trial, export_d
                    traj=twin.traj if log.n_limited == 0 else None)
     # the same p at 100 Hz without the rate limit (no stretch, no lead-in): separates what the zero-order
     # hold costs from what the rate limit costs
-    free = export_p(trial.p, problem.horizon_s, stroke, dataclasses.replace(hw.export, max_rate_mm_s=UNLIMITED),
-                    problem.phase_width)
+    unlimited = dataclasses.replace(hw.export, max_rate_mm_s=UNLIMITED, settle_s=0.0)
+    free = export_p(trial.p, problem.horizon_s, stroke, unlimited, problem.phase_width)
     sim_unlimited = reverify(problem, free.times_s, free.displacement_mm, stroke)
     timing["reverify_s"] = time.perf_counter() - t0
 
