@@ -131,6 +131,23 @@ profile:
     expert_budget: 1500
     refine_budget: 1500
   expert_stop_on_success: false
+  baselines:
+    methods:
+    - de
+    - spsa
+    - turbo
+    - nelder_mead
+    - ws_cmaes
+    - nearest_cmaes
+    settings:
+    - grasp
+    n_test: 5
+  ablations:
+    names:
+    - no_wrap
+    - no_gap
+    - no_nn
+    n_test: 8
 tracking:
   store: mlflow.db
   experiment: spirob-olr

@@ -101,12 +101,32 @@ class TaskProfileSchema:
 
 
 @dataclass
+class BaselinesProfileSchema:
+    """Which baseline refiners run on which settings, on the first n_test test conditions of each."""
+
+    methods: List[str] = field(default_factory=lambda: ["de", "spsa", "turbo", "nelder_mead", "ws_cmaes",
+                                                         "nearest_cmaes"])
+    settings: List[str] = field(default_factory=lambda: ["grasp"])
+    n_test: int = 5
+
+
+@dataclass
+class AblationsProfileSchema:
+    """Which grasp ablations run, on the first n_test grasp test conditions."""
+
+    names: List[str] = field(default_factory=lambda: ["no_wrap", "no_gap", "no_nn"])
+    n_test: int = 8
+
+
+@dataclass
 class ProfileSchema:
     name: str = "quick"
     settings: List[str] = field(default_factory=lambda: ["grasp", "throw135", "throw45", "throw90"])
     grasp: TaskProfileSchema = field(default_factory=TaskProfileSchema)
     throw: TaskProfileSchema = field(default_factory=TaskProfileSchema)
     expert_stop_on_success: bool = False
+    baselines: BaselinesProfileSchema = field(default_factory=BaselinesProfileSchema)
+    ablations: AblationsProfileSchema = field(default_factory=AblationsProfileSchema)
 
 
 @dataclass

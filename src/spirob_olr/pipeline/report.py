@@ -270,7 +270,7 @@ def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[s
                   "| method | success | " + ("mean direction error | " if is_throw else "")
                   + "median rollouts to success | inference time | paper: success | "
                   + ("paper: direction error | " if is_throw else "") + "paper: inference time |",
-                  "| --- " * (7 if is_throw else 5) + "|"]
+                  "| --- " * (8 if is_throw else 6) + "|"]
         for method, m in methods.items():
             paper = PAPER_TABLE_II.get(setting, {}).get(method)
             ours = [METHOD_LABELS.get(method, method), f"{m['successes']}/{m['n']} ({_pct(m['success_rate'])})"]
