@@ -231,6 +231,35 @@ stages:
       - reports/figures: {cache: false}
       - plots/anytime: {cache: false}
 
+  # the hardware protocol on the simulated twin (hardware=dynamixel drives real motors, see conf/hardware/)
+  hardware_run:
+    cmd: python stages/hardware_run.py
+    deps:
+      - stages/hardware_run.py
+      - results/refine_eval   # reads <setting>/cmaes; a setting the profile does not run is skipped
+      - src/spirob_olr/hardware
+      - src/spirob_olr/viz/video.py
+      - src/spirob_olr/robot
+      - src/spirob_olr/sim
+      - src/spirob_olr/actuation.py
+      - src/spirob_olr/objectives.py
+      - src/spirob_olr/success.py
+      - src/spirob_olr/problem.py
+      - src/spirob_olr/conditions.py
+      - src/spirob_olr/optim
+      - src/spirob_olr/config.py
+      - src/spirob_olr/pipeline/jobs.py
+      - src/spirob_olr/pipeline/parallel.py
+    params: [hardware, robot, object, sim, objective, success, actuation, optimizer, horizon_s, seed, parallel,
+             profile.settings]
+    outs:
+      - data/hardware/export
+      - results/hardware
+      - reports/hardware.md: {cache: false}
+    metrics:
+      - metrics/hardware.json: {cache: false}
+      - metrics/timing/hardware.json: {cache: false}
+
 # `dvc plots show` / `dvc plots diff`: warm-start training curves and anytime success curves
 plots:
   - metrics/warmstart_history.json:

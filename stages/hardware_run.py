@@ -45,7 +45,7 @@ def main() -> None:
     args = parser.parse_args()
     out = args.out.resolve()
     cfg = load_params()
-    settings = [s for s in (cfg.get("settings") or {}) if s in SETTINGS] or list(SETTINGS)
+    settings = [s for s in cfg["profile"]["settings"] if s in SETTINGS]
     records, skipped = read_setting_records(args.records, settings)
     start = time.perf_counter()
     tracked = out == ROOT

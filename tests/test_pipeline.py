@@ -150,6 +150,9 @@ def test_smoke_pipeline_reproduces(tmp_path):
     rows = json.loads((a / "plots" / "anytime" / "grasp.json").read_text())
     assert rows[-1]["success_rate"] == pytest.approx(refine["success_rate"])
     assert "](figures/workspace_grasp.png)" in (a / "reports" / "grasp.md").read_text()
+    # the hardware protocol ran on the twin and says so
+    hardware = metrics["hardware.json"]
+    assert hardware["n_trials"] >= 1 and "simulated twin" in (a / "reports" / "hardware.md").read_text()
     # one warm-start model trained on the experts of both tasks
     assert metrics["warmstart.json"]["n_pairs_by_task"] == {"grasp": params["profile"]["grasp"]["n_train"],
                                                            "throw": params["profile"]["throw"]["n_train"]}
