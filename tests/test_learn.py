@@ -37,8 +37,8 @@ def mapping(m: int, seed: int):
 
 def fit(tmp_path, m=40, seed=0, **config):
     xi, p = mapping(m, seed=100 + m)
-    return train_warmstart(xi, p, DEFAULT_BOUNDS, WarmStartConfig(**{"max_epochs": 10, "seed": seed, "mirror_augment": False, **config}),
-                           tmp_path / f"work{seed}")
+    config = WarmStartConfig(**{"max_epochs": 10, "seed": seed, "mirror_augment": False, **config})
+    return train_warmstart(xi, p, DEFAULT_BOUNDS, config, tmp_path / f"work{seed}")
 
 
 @pytest.mark.parametrize("field, value", [
