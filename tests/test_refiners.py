@@ -5,38 +5,20 @@ every method by name in 6-D (cheap enough for TuRBO's GP) and check what the reg
 scale, the exact budget, determinism, stop-on-success and judge-only-the-best for every name alike.
 """
 
-from dataclasses import dataclass
-
 import numpy as np
 import pytest
+
+from boxes import D, SHIFT, X0, Box
 
 from spirob_olr.learn.nearest import nearest_expert, nearest_indices
 from spirob_olr.optim import REFINERS, method_options, refine
 from spirob_olr.problem import FunctionProblem
 
-D = 6
-SHIFT = np.linspace(-0.5, 0.5, D)
-X0 = np.zeros(D)
 METHODS = sorted(REFINERS)
 FIRST_BATCH = {"cmaes": 1, "de": 16, "nelder_mead": 1, "spsa": 3, "turbo": 1, "ws_cmaes": 1}
 """Rollouts in each method's first call of the objective (x0 is the first of them)."""
 LAST_BATCH = {"cmaes": 16, "de": 16, "nelder_mead": 1, "spsa": 3, "turbo": 16, "ws_cmaes": 16}
 """Largest batch a method rolls out at once: what it may spend past its first success."""
-
-
-@dataclass(frozen=True)
-class Box:
-    """A d-dimensional stand-in for ParamBounds (which is fixed to the 24 components of p)."""
-
-    lower: np.ndarray
-    upper: np.ndarray
-
-    def clip(self, p):
-        return np.clip(np.asarray(p, dtype=float), self.lower, self.upper)
-
-    def contains(self, p):
-        p = np.asarray(p, dtype=float)
-        return np.all((p >= self.lower) & (p <= self.upper), axis=-1)
 
 
 BOX = Box(np.full(D, -1.0), np.full(D, 1.0))

@@ -3,29 +3,14 @@
 Budget, determinism and stop-on-success for TuRBO are checked with every other method in test_refiners.py.
 """
 
-from dataclasses import dataclass
-
 import numpy as np
 import pytest
 import torch
 
+from boxes import D, SHIFT, X0, Box
+
 from spirob_olr.optim.turbo import TrustRegion, refine_turbo
 from spirob_olr.problem import FunctionProblem
-
-D = 6
-SHIFT = np.linspace(-0.5, 0.5, D)
-X0 = np.zeros(D)
-
-
-@dataclass(frozen=True)
-class Box:
-    """A d-dimensional stand-in for ParamBounds (which is fixed to the 24 components of p)."""
-
-    lower: np.ndarray
-    upper: np.ndarray
-
-    def clip(self, p):
-        return np.clip(np.asarray(p, dtype=float), self.lower, self.upper)
 
 
 BOX = Box(np.full(D, -1.0), np.full(D, 1.0))
