@@ -1,5 +1,6 @@
 """DVC stage: the generated markdown reports and their figures, with the paper's numbers beside ours."""
 
+import numpy as np
 from common import ROOT, load_params, read_conditions, read_json, write_json
 
 from spirob_olr.conditions import ReachMap
@@ -39,6 +40,14 @@ def main() -> None:
 
     def per_setting(kind: str, names, root=metrics) -> dict:
         return {name: read_json(root / kind / f"{name}.json") for name in names}
+
+    def with_medians(summaries: dict) -> dict:  # throws: the median release speed, robust to a few flings
+        out = {}
+        for name, m in summaries.items():
+            speeds = [r["outcome"]["release_speed_mps"] for r in records[name]["cmaes"]
+                      if r["outcome"].get("release_speed_mps") is not None]
+            out[name] = {**m, "median_release_speed_mps": float(np.median(speeds)) if speeds else None}
+        return out
 
     prof = cfg["profile"]
     records, train, ids = {}, {}, {}
@@ -81,7 +90,7 @@ def main() -> None:
         budgets = {k: cfg["profile"]["throw"][f"{k}_budget"] for k in ("expert", "refine")}
         texts["throw"] = throw_report(
             cfg["profile"]["name"], {n: cfg["settings"][n] for n in throws}, conditions,
-            per_setting("experts", throws), warmstart, per_setting("refine", throws),
+            per_setting("experts", throws), warmstart, with_medians(per_setting("refine", throws)),
             {"refine": per_setting("refine", throws, timing), "warmstart": train_timing}, budgets, verify)
         texts["throw"] += figures_section("throw", paths, throws)
     def summary(recs):

@@ -179,7 +179,8 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
         lines.append(
             f"| {label} | ours | {r['successes']}/{r['n']} ({_pct(r['success_rate'])}) "
             f"| {_num(r.get('mean_direction_error_deg'), '{:.1f} deg')} "
-            f"| {_num(r.get('mean_release_speed_mps'), '{:.3f} m/s')} (v_min {spec['v_min_mps']}) "
+            f"| {_num(r.get('mean_release_speed_mps'), '{:.2f} m/s')} "
+            f"(median {_num(r.get('median_release_speed_mps'), '{:.2f}')}; v_min {spec['v_min_mps']}) "
             f"| {_num(train_time, '{:.1f} s')} | {_num(t.get('median_wall_time_s'), '{:.2f} s')} "
             f"| {_num(r['median_evals_to_success'])} |")
         if paper:
@@ -202,7 +203,10 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
         "## Where and why our numbers differ from the paper",
         "",
         "The paper's robot, cable model, timestep, cost weights and budgets are not fully specified; ours are "
-        "stated in `conf/`. Our release speeds are not tuned to the paper's. Every success must also pass at "
+        "stated in `conf/`. Our release speeds are not tuned to the paper's: they are several times the "
+        "paper's hardware speeds (0.56-0.96 m/s) because the paper's A_vel = v_min - |v_rel| keeps rewarding "
+        "speed beyond v_min and our 60 N cables can fling the light object hard; fast flings are also what "
+        "makes throws sensitive to the timestep and to the hardware rate limit. Every success must also pass at "
         f"the timestep / {verify_divisor}. " + ("" if profile == "paper" else
                                  f"This is the `{profile}` profile: few training and test conditions per "
                                  "direction, so each rate has a wide confidence interval."),
