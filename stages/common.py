@@ -11,7 +11,7 @@ import yaml
 
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.pipeline.checks import check_config
-from spirob_olr.pipeline.parallel import write_json_atomic
+from spirob_olr.pipeline.parallel import read_records, write_json_atomic
 from spirob_olr.tracking import configure, log_outputs, start_stage_run, tracking_uri
 
 ROOT = Path(__file__).resolve().parents[1]
@@ -34,6 +34,34 @@ def read_json(path: Path) -> Any:
 def read_conditions(path: Path) -> list[TaskCondition]:
     """A condition set written by the sample_conditions stage."""
     return [TaskCondition.from_dict(d) for d in read_json(path)]
+
+
+def read_expert_records(cfg: dict) -> list[dict]:
+    """The expert records of every setting of the profile, in training-condition order."""
+    records = []
+    for setting in cfg["profile"]["settings"]:
+        train = read_conditions(ROOT / "data" / "conditions" / setting / "train.json")
+        records += read_records(ROOT / "data" / "experts" / setting, [c.condition_id for c in train])
+    return records
+
+
+def nn_starts(conditions: list[TaskCondition]):
+    """(n, 24) warm-start predictions p_hat of the trained model for ``conditions``."""
+    import numpy as np
+
+    from spirob_olr.learn import WarmStartModel
+
+    return WarmStartModel.load(ROOT / "models" / "warmstart").predict(np.stack([c.xi for c in conditions]))
+
+
+def write_refine_metrics(relative: str, records: list[dict]) -> None:
+    """refine_summary to metrics/<relative>.json, timing_summary to metrics/timing/<relative>.json; logged too."""
+    from spirob_olr.pipeline.refine import refine_summary, timing_summary
+
+    summary, timing = refine_summary(records), timing_summary(records)
+    write_json(ROOT / "metrics" / f"{relative}.json", summary)
+    write_json(ROOT / "metrics" / "timing" / f"{relative}.json", timing)
+    log_metrics({**summary, **timing})
 
 
 @contextlib.contextmanager

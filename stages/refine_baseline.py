@@ -2,34 +2,18 @@
 
 import sys
 
-import numpy as np
-from common import ROOT, load_params, log_metrics, read_conditions, stage_run, write_json
+from common import ROOT, load_params, nn_starts, read_conditions, read_expert_records, stage_run, write_refine_metrics
 
-from spirob_olr.learn import WarmStartModel
 from spirob_olr.pipeline.comparisons import run_baseline
-from spirob_olr.pipeline.parallel import read_records
-from spirob_olr.pipeline.refine import refine_summary, timing_summary
-
-
-def expert_records(cfg) -> list[dict]:
-    records = []
-    for setting in cfg["profile"]["settings"]:
-        train = read_conditions(ROOT / "data" / "conditions" / setting / "train.json")
-        records += read_records(ROOT / "data" / "experts" / setting, [c.condition_id for c in train])
-    return records
 
 
 def main(method: str, setting: str) -> None:
     cfg = load_params()
     test = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")[:cfg["profile"]["baselines"]["n_test"]]
-    starts = WarmStartModel.load(ROOT / "models" / "warmstart").predict(np.stack([c.xi for c in test]))
     with stage_run(cfg, f"refine_baseline@{method}-{setting}", ("profile", "optimizer", "objective", "parallel")):
-        records = run_baseline(cfg, setting, method, test, starts, expert_records(cfg),
+        records = run_baseline(cfg, setting, method, test, nn_starts(test), read_expert_records(cfg),
                                ROOT / "results" / "refine_eval" / setting / method)
-        summary, timing = refine_summary(records), timing_summary(records)
-        write_json(ROOT / "metrics" / "baselines" / setting / f"{method}.json", summary)
-        write_json(ROOT / "metrics" / "timing" / "baselines" / setting / f"{method}.json", timing)
-        log_metrics({**summary, **timing})
+        write_refine_metrics(f"baselines/{setting}/{method}", records)
 
 
 if __name__ == "__main__":

@@ -2,27 +2,21 @@
 
 import sys
 
-import numpy as np
-from common import ROOT, load_params, log_metrics, read_conditions, stage_run, write_json
+from common import ROOT, load_params, log_metrics, nn_starts, read_conditions, stage_run, write_refine_metrics
 
-from spirob_olr.learn import WarmStartModel
-from spirob_olr.pipeline.refine import refine_conditions, refine_summary, timing_summary
+from spirob_olr.pipeline.refine import refine_conditions
 
 
 def main(setting: str) -> None:
     cfg = load_params()
     test = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")
-    model = WarmStartModel.load(ROOT / "models" / "warmstart")
-    starts = model.predict(np.stack([c.xi for c in test]))
+    starts = nn_starts(test)
     with stage_run(cfg, f"refine_eval@{setting}", ("profile", "optimizer", "objective", "success", "parallel")):
         records = refine_conditions(cfg, test, starts, ROOT / "results" / "refine_eval" / setting / "cmaes", setting,
                                     on_record=lambda r: log_metrics(
                                         {"success": r["success"], "evals_to_success": r["evals_to_success"],
                                          "nn_direct_success": r["start_success"]}))
-        summary, timing = refine_summary(records), timing_summary(records)
-        write_json(ROOT / "metrics" / "refine" / f"{setting}.json", summary)
-        write_json(ROOT / "metrics" / "timing" / "refine" / f"{setting}.json", timing)
-        log_metrics({**summary, **timing})
+        write_refine_metrics(f"refine/{setting}", records)
 
 
 if __name__ == "__main__":

@@ -7,24 +7,19 @@ task-conditioned model (held-out error per task), and reports it.
 import shutil
 
 import numpy as np
-from common import ROOT, load_params, log_metrics, read_conditions, stage_run, write_json
+from common import ROOT, load_params, log_metrics, read_expert_records, stage_run, write_json
 
 from spirob_olr.config import bounds_from_cfg
 from spirob_olr.learn import WarmStartConfig, train_warmstart
 from spirob_olr.learn.compare import compare_joint_vs_separate
 from spirob_olr.pipeline.experts import expert_dataset
-from spirob_olr.pipeline.parallel import read_records
 from spirob_olr.strict import from_mapping
 from spirob_olr.tracking import tracking_uri
 
 
 def main() -> None:
     cfg = load_params()
-    records = []
-    for setting in cfg["profile"]["settings"]:
-        train = read_conditions(ROOT / "data" / "conditions" / setting / "train.json")
-        records += read_records(ROOT / "data" / "experts" / setting, [c.condition_id for c in train])
-    xi, p = expert_dataset(records)
+    xi, p = expert_dataset(read_expert_records(cfg))
     bounds, config = bounds_from_cfg(cfg), from_mapping(WarmStartConfig, cfg["model"], "model")
     out = ROOT / "models" / "warmstart"
     shutil.rmtree(out, ignore_errors=True)
