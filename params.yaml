@@ -47,6 +47,7 @@ objective:
   delta: 0.001
   failure_penalty: 20.0
   wrap_either_way: true
+  speed_hinge: true
 success:
   near_distance_m: 0.045
   min_coverage_deg: 240.0

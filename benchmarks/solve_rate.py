@@ -61,16 +61,21 @@ def main() -> None:
             if res.success:  # judged with the configured verification switched off: each timestep alone
                 fine_ok, finer_ok = (bool(dataclasses.replace(problem_from_cfg(cfg, e, cond), verify_timestep_divisor=1)
                                           .evaluate(res.success_x[None]).success[0]) for e in (fine, finer))
+            kept = problem.evaluate((res.success_x if res.success else res.best_x)[None], judge=False)
+            dir_err, speed = float(kept.direction_error_deg[0]), float(kept.release_speed_mps[0])
             label = task if task == "grasp" else f"throw {direction:.0f}/{v_min}"
             rows.append({"setting": label, "condition_id": cond.condition_id, "x_m": cond.object_x_m,
                          "z_m": cond.object_z_m, "success": res.success, "evals_to_success": res.evals_to_success,
                          "evaluations": res.evaluations, "wall_time_s": solved.wall_time_s,
                          "fine_timestep_success": fine_ok, "finer_timestep_success": finer_ok,
-                         "best_cost": res.best_cost})
+                         "best_cost": res.best_cost,
+                         "direction_error_deg": None if np.isnan(dir_err) else dir_err,
+                         "release_speed_mps": None if np.isnan(speed) else speed})
             r = rows[-1]
             print(f"{label:16s} ({r['x_m']:+.3f}, {r['z_m']:+.3f})  success={r['success']!s:5}  "
                   f"evals={r['evals_to_success'] or '-':>5}  {r['wall_time_s']:6.1f} s  "
-                  f"dt/4={'-' if fine_ok is None else fine_ok}  dt/8={'-' if finer_ok is None else finer_ok}",
+                  f"dt/4={'-' if fine_ok is None else fine_ok}  dt/8={'-' if finer_ok is None else finer_ok}"
+                  + ("" if task == "grasp" else f"  kept: {dir_err:.1f} deg, {speed:.2f} m/s"),
                   flush=True)
 
     print(f"\nbudgets: grasp {args.grasp_budget}, throw {args.throw_budget} rollouts; "

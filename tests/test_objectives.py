@@ -204,6 +204,22 @@ def test_j_throw_hand_value_and_failures():
     np.testing.assert_array_equal(cost[1:], [20.0, 20.0])
 
 
+def test_speed_hinge_charges_only_a_shortfall():
+    """Paper's A_vel pays for every m/s above v_min; the hinge stops paying at v_min."""
+    d = np.array([0.0, 1.0])
+    v = np.array([0.5 * d, 1.5 * d, 4.0 * d])
+    np.testing.assert_allclose(a_vel(v, 1.5), [1.0, 0.0, -2.5], atol=1e-15)
+    np.testing.assert_allclose(a_vel(v, 1.5, hinge=True), [1.0, 0.0, 0.0], atol=1e-15)
+    # in J_throw: the same rollout released 3 m/s over v_min = 2.5 earns no speed bonus with the hinge
+    tip, body, obj, vel, contact, diverged = throw_scene()
+    paper = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged)
+    hinged = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, ObjectiveWeights(speed_hinge=True))
+    assert hinged[0] == pytest.approx(paper[0] + 10 * 0.5, abs=1e-9)
+    slow = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 3.5, diverged, ObjectiveWeights(speed_hinge=True))
+    assert slow[0] == pytest.approx(hinged[0] + 10 * 0.5, abs=1e-9)  # a 0.5 m/s shortfall is charged
+    np.testing.assert_array_equal(hinged[1:], [20.0, 20.0])
+
+
 def test_trajectory_wrappers():
     tip, body, obj, vel, contact, diverged = throw_scene()
     nbatch, nstep = contact.shape

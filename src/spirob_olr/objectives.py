@@ -51,6 +51,10 @@ class ObjectiveWeights:
         symmetric, but the paper's signed sweep is not: an object on the
         right is wrapped clockwise (A_wrap < 0) and would be charged for it.
         False restores the paper's signed term.
+    speed_hinge: score the speed term as max(0, v_min - |v_rel|) instead of
+        the paper's v_min - |v_rel|. The paper's term keeps paying for speed
+        without bound, so with any w_vel > 0 the optimum trades release
+        direction for more speed (see :func:`a_vel`). False is the paper's term.
     Weights must be >= 0 (0 switches a term off: the ablations), delta and
     failure_penalty > 0. The values are our choice (the paper does not list them).
     """
@@ -62,10 +66,11 @@ class ObjectiveWeights:
     delta: float = 1e-3
     failure_penalty: float = 20.0
     wrap_either_way: bool = True
+    speed_hinge: bool = False
 
     def __post_init__(self):
         for f in fields(self):
-            if f.name == "wrap_either_way":
+            if f.name in _FLAGS:
                 continue
             value = getattr(self, f.name)
             strict = f.name in ("delta", "failure_penalty")
@@ -79,7 +84,10 @@ class ObjectiveWeights:
         unknown = sorted(set(spec) - {f.name for f in fields(cls)})
         if unknown:
             raise ValueError(f"unknown ObjectiveWeights field(s): {', '.join(map(repr, unknown))}")
-        return cls(**{k: v if k == "wrap_either_way" else float(v) for k, v in spec.items()})
+        return cls(**{k: v if k in _FLAGS else float(v) for k, v in spec.items()})
+
+
+_FLAGS = ("wrap_either_way", "speed_hinge")  # the boolean fields of ObjectiveWeights
 
 
 def _at(x: np.ndarray, index) -> np.ndarray:
@@ -206,9 +214,17 @@ def a_dir(v_rel, d_des, delta: float = ObjectiveWeights.delta) -> np.ndarray:
     return 1.0 - np.sum(v * _unit(d_des), axis=-1) / (np.linalg.norm(v, axis=-1) + delta)
 
 
-def a_vel(v_rel, v_min) -> np.ndarray:
-    """Speed term A_vel = v_min - |v_rel|, Eq. (Avel). v_rel (nbatch, 2), v_min m/s -> (nbatch,) m/s."""
-    return v_min - np.linalg.norm(np.asarray(v_rel, dtype=float), axis=-1)
+def a_vel(v_rel, v_min, hinge: bool = False) -> np.ndarray:
+    """Speed term A_vel = v_min - |v_rel|, Eq. (Avel); with ``hinge`` max(0, v_min - |v_rel|).
+
+    The paper's term is linear: every extra m/s above v_min lowers the cost
+    by w_vel, so a faster release always wins over a better-aimed one. The
+    hinge charges only a shortfall below v_min, which is what the success
+    test asks for (|v_rel| >= v_min).
+    v_rel (nbatch, 2), v_min m/s -> (nbatch,) m/s.
+    """
+    shortfall = v_min - np.linalg.norm(np.asarray(v_rel, dtype=float), axis=-1)
+    return np.maximum(shortfall, 0.0) if hinge else shortfall
 
 
 def j_throw(tip, body, obj, object_vel, contact, d_des, v_min, diverged=None,
@@ -229,7 +245,7 @@ def j_throw(tip, body, obj, object_vel, contact, d_des, v_min, diverged=None,
     with np.errstate(invalid="ignore"):  # NaN release velocity / diverged states are masked below
         v = v_rel(object_vel, t_plus)
         cost = (j_enc(tip, body, obj, weights, upto=np.maximum(t_minus, 0))
-                + weights.w_dir * a_dir(v, d_des, weights.delta) + weights.w_vel * a_vel(v, v_min))
+                + weights.w_dir * a_dir(v, d_des, weights.delta) + weights.w_vel * a_vel(v, v_min, weights.speed_hinge))
     failed = t_minus < 0 if diverged is None else (t_minus < 0) | np.asarray(diverged, dtype=bool)
     return _failed(cost, failed, weights)
 
