@@ -140,16 +140,30 @@ def _joint_text(warmstart: Mapping[str, Any], task: str) -> str:
             "refinement, not the prediction, decides success (see the NN-direct rate).")
 
 
+_PAPER_SPEED_TEXT = (
+    "Our release speeds are not tuned to the paper's: they are several times the paper's hardware speeds "
+    "(0.56-0.96 m/s) because the paper's A_vel = v_min - |v_rel| keeps rewarding speed beyond v_min and our "
+    "60 N cables can fling the light object hard; fast flings are also what makes throws sensitive to the "
+    "timestep and to the hardware rate limit.")
+_HINGE_TEXT = (
+    "Our speed term is the hinge A_vel = max(0, v_min - |v_rel|) (`objective.speed_hinge: true`), not the "
+    "paper's v_min - |v_rel|. With the paper's term every m/s above v_min lowers the cost by w_vel, so the "
+    "optimizer trades release direction for speed; in our physics (60 N cables, a light object) that gave "
+    "3-8 m/s releases (the paper's hardware: 0.56-0.96 m/s), timestep-sensitive flings and direction errors "
+    "far above 5 deg. The hinge charges only a shortfall below v_min, which is what the success test asks for; "
+    "`objective.speed_hinge=false` restores the paper's term.")
+
+
 def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], conditions: Mapping[str, Any],
                  experts: Mapping[str, Mapping[str, Any]], warmstart: Mapping[str, Any],
                  refine: Mapping[str, Mapping[str, Any]], timing: Mapping[str, Any],
-                 budgets: Mapping[str, int], verify_divisor: int) -> str:
+                 budgets: Mapping[str, int], verify_divisor: int, speed_hinge: bool = False) -> str:
     """The pick-and-throw report: Table II(b)-(d) CMA-ES rows per throw setting.
 
     settings: name -> {"direction_deg", "v_min_mps"} of the throw settings run;
     experts, refine: name -> that setting's metrics; timing: {"refine": name ->
     timing, "warmstart": ...}; budgets: {"expert": ..., "refine": ...};
-    verify_divisor: success.verify_timestep_divisor.
+    verify_divisor: success.verify_timestep_divisor; speed_hinge: objective.speed_hinge.
     """
     train_time = timing.get("warmstart", {}).get("train_time_s")
     lines = [
@@ -203,11 +217,8 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
         "## Where and why our numbers differ from the paper",
         "",
         "The paper's robot, cable model, timestep, cost weights and budgets are not fully specified; ours are "
-        "stated in `conf/`. Our release speeds are not tuned to the paper's: they are several times the "
-        "paper's hardware speeds (0.56-0.96 m/s) because the paper's A_vel = v_min - |v_rel| keeps rewarding "
-        "speed beyond v_min and our 60 N cables can fling the light object hard; fast flings are also what "
-        "makes throws sensitive to the timestep and to the hardware rate limit. Every success must also pass at "
-        f"the timestep / {verify_divisor}. " + ("" if profile == "paper" else
+        "stated in `conf/`. " + (_HINGE_TEXT if speed_hinge else _PAPER_SPEED_TEXT)
+        + f" Every success must also pass at the timestep / {verify_divisor}. " + ("" if profile == "paper" else
                                  f"This is the `{profile}` profile: few training and test conditions per "
                                  "direction, so each rate has a wide confidence interval."),
     ]
