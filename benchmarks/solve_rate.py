@@ -61,7 +61,7 @@ def main() -> None:
             if res.success:  # judged with the configured verification switched off: each timestep alone
                 fine_ok, finer_ok = (bool(dataclasses.replace(problem_from_cfg(cfg, e, cond), verify_timestep_divisor=1)
                                           .evaluate(res.success_x[None]).success[0]) for e in (fine, finer))
-            kept = problem.evaluate((res.success_x if res.success else res.best_x)[None], judge=False)
+            kept = problem.evaluate(solved.solution[None], judge=False)  # the first success, else the best
             dir_err, speed = float(kept.direction_error_deg[0]), float(kept.release_speed_mps[0])
             label = task if task == "grasp" else f"throw {direction:.0f}/{v_min}"
             rows.append({"setting": label, "condition_id": cond.condition_id, "x_m": cond.object_x_m,
