@@ -122,7 +122,8 @@ def log_outputs(metrics: Mapping | None = None, artifacts: Iterable[str | Path] 
         mlflow.log_metrics({k: float(v) for k, v in _flatten(metrics, "")}, step=step)
     for path in map(Path, artifacts):
         if path.is_dir():
-            mlflow.log_artifacts(str(path), artifact_path=f"{artifact_path}/{path.name}" if artifact_path else path.name)
+            folder = f"{artifact_path}/{path.name}" if artifact_path else path.name
+            mlflow.log_artifacts(str(path), artifact_path=folder)
         elif path.is_file():
             mlflow.log_artifact(str(path), artifact_path=artifact_path)
         else:
