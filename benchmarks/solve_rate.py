@@ -8,7 +8,9 @@ median evaluations to success and wall time, then re-runs every success at a
 timestep is not a success. The success test itself already demands a pass
 at timestep / success.verify_timestep_divisor (4 by default), so the 4x
 column confirms that check and the 8x column is the independent one.
-Targets: >= 9/10 grasps and >= 4/5 throws per direction.
+Targets: >= 9/10 grasps and >= 4/5 throws per direction. Each row also
+prints r, the start distance of the object from the robot base (m): throws
+from close to the base fail far more often (README, "Solving one condition").
 
     python benchmarks/solve_rate.py [--grasps 10] [--throws 5] [--out results.json] [overrides...]
 """
@@ -65,15 +67,16 @@ def main() -> None:
             dir_err, speed = float(kept.direction_error_deg[0]), float(kept.release_speed_mps[0])
             label = task if task == "grasp" else f"throw {direction:.0f}/{v_min}"
             rows.append({"setting": label, "condition_id": cond.condition_id, "x_m": cond.object_x_m,
-                         "z_m": cond.object_z_m, "success": res.success, "evals_to_success": res.evals_to_success,
+                         "z_m": cond.object_z_m, "base_distance_m": float(np.hypot(cond.object_x_m, cond.object_z_m)),
+                         "success": res.success, "evals_to_success": res.evals_to_success,
                          "evaluations": res.evaluations, "wall_time_s": solved.wall_time_s,
                          "fine_timestep_success": fine_ok, "finer_timestep_success": finer_ok,
                          "best_cost": res.best_cost,
                          "direction_error_deg": None if np.isnan(dir_err) else dir_err,
                          "release_speed_mps": None if np.isnan(speed) else speed})
             r = rows[-1]
-            print(f"{label:16s} ({r['x_m']:+.3f}, {r['z_m']:+.3f})  success={r['success']!s:5}  "
-                  f"evals={r['evals_to_success'] or '-':>5}  {r['wall_time_s']:6.1f} s  "
+            print(f"{label:16s} ({r['x_m']:+.3f}, {r['z_m']:+.3f}) r={r['base_distance_m']:.3f}  "
+                  f"success={r['success']!s:5}  evals={r['evals_to_success'] or '-':>5}  {r['wall_time_s']:6.1f} s  "
                   f"dt/4={'-' if fine_ok is None else fine_ok}  dt/8={'-' if finer_ok is None else finer_ok}"
                   + ("" if task == "grasp" else f"  kept: {dir_err:.1f} deg, {speed:.2f} m/s"),
                   flush=True)
