@@ -48,6 +48,7 @@ objective:
   failure_penalty: 20.0
   wrap_either_way: true
   speed_hinge: true
+  direction_angle: false
 success:
   near_distance_m: 0.045
   min_coverage_deg: 240.0
@@ -58,6 +59,7 @@ success:
   max_push_displacement_m: 0.015
   max_direction_error_deg: 5.0
   verify_timestep_divisor: 4
+  verify_worst_cost: false
 actuation:
   phase_width: 0.04
   bounds:
@@ -96,6 +98,7 @@ optimizer:
   sigma0: 0.2
   popsize: 16
   stall_generations: 15
+  restart_kick: 0.0
   budget: 1500
   stop_on_success: true
 model:

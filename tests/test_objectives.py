@@ -220,6 +220,40 @@ def test_speed_hinge_charges_only_a_shortfall():
     np.testing.assert_array_equal(hinged[1:], [20.0, 20.0])
 
 
+def test_direction_angle_is_linear_near_zero_and_agrees_at_0_90_180():
+    """The angle form equals the paper's term at 0, 90 and 180 deg but charges small errors linearly."""
+    d = np.array([0.0, 1.0])
+    angles = np.radians([0.0, 5.0, 10.0, 90.0, 180.0])
+    v = 2.0 * np.stack([np.sin(angles), np.cos(angles)], axis=-1)  # 2 m/s at each angle from d
+    delta = 1e-9
+    paper, angle = a_dir(v, d, delta), a_dir(v, d, delta, angle=True)
+    np.testing.assert_allclose(angle, 2 * angles / np.pi, atol=1e-8)
+    np.testing.assert_allclose(angle[[0, 3, 4]], paper[[0, 3, 4]], atol=1e-6)
+    # 5 deg: the paper's term is 1 - cos 5 deg = 0.0038, the angle form 1/18 = 0.056
+    assert paper[1] == pytest.approx(1 - math.cos(math.radians(5)), abs=1e-6)
+    assert angle[1] / paper[1] > 14
+    # halving the error halves the angle form but quarters the paper's term
+    assert angle[2] / angle[1] == pytest.approx(2, rel=1e-6)
+    assert paper[2] / paper[1] == pytest.approx(4, rel=1e-2)
+    # delta acts as in the paper's term: a slow release counts as 90 deg off whatever its direction,
+    # a fast aimed one costs delta / (|v| + delta); a NaN (no release) stays NaN
+    slow, fast = np.array([[0.0, 0.0], [1e-3, 0.0], [0.0, 1e-3]]), np.array([[0.0, 0.5]])
+    np.testing.assert_allclose(a_dir(slow, d, 1e-3, angle=True), [1.0, 1.0, 0.5], atol=1e-12)
+    np.testing.assert_allclose(a_dir(fast, d, 1e-3, angle=True), a_dir(fast, d, 1e-3), atol=1e-12)
+    assert np.isnan(a_dir(np.full((1, 2), np.nan), d, angle=True)[0])
+    # in J_throw the flag swaps only the direction term
+    tip, body, obj, vel, contact, diverged = throw_scene()
+    vel = vel.copy()
+    vel[0, 121] = 3.0 * np.array([math.sin(math.radians(10)), math.cos(math.radians(10))])
+    w = ObjectiveWeights(speed_hinge=True)
+    paper_cost = j_throw(tip, body, obj, vel, contact, d, 2.5, diverged, w)
+    angle_cost = j_throw(tip, body, obj, vel, contact, d, 2.5, diverged, ObjectiveWeights(speed_hinge=True,
+                                                                                            direction_angle=True))
+    s = 3.0 / (3.0 + 1e-3)
+    assert angle_cost[0] - paper_cost[0] == pytest.approx(50 * s * (1 / 9 - (1 - math.cos(math.radians(10)))), abs=1e-9)
+    np.testing.assert_array_equal(angle_cost[1:], [20.0, 20.0])
+
+
 def test_trajectory_wrappers():
     tip, body, obj, vel, contact, diverged = throw_scene()
     nbatch, nstep = contact.shape

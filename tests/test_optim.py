@@ -1,5 +1,6 @@
 """The budgeted CMA-ES refiner on known functions."""
 
+import cma
 import numpy as np
 import pytest
 
@@ -52,6 +53,33 @@ def test_same_seed_same_run_different_seed_different_run():
     c = refine_cmaes(FunctionProblem(sphere, BOX), np.zeros(D), budget=100, seed=4)
     np.testing.assert_array_equal(a.costs, b.costs)
     assert not np.array_equal(a.costs, c.costs)
+
+
+def test_restart_kick_restarts_from_the_best_point_so_far(monkeypatch):
+    """Plain restarts go back to x0; with restart_kick they start near what earlier runs found."""
+    import spirob_olr.optim.cmaes as cmaes_module
+
+    starts = []
+
+    class Recording(cma.CMAEvolutionStrategy):
+        def __init__(self, x0, *args, **kwargs):
+            starts.append(np.array(x0, dtype=float))
+            super().__init__(x0, *args, **kwargs)
+
+    monkeypatch.setattr(cmaes_module.cma, "CMAEvolutionStrategy", Recording)
+    distance = {}
+    for kick in (0.0, 0.05):
+        starts.clear()
+        config = CMAESConfig(sigma0=0.1, popsize=4, stall_generations=1, restart_kick=kick)
+        res = refine_cmaes(FunctionProblem(sphere, BOX), np.zeros(D), 400, seed=0, config=config)
+        assert res.evaluations == 400 and len(starts) > 5  # exact budget over many restarts (stall_generations=1)
+        np.testing.assert_allclose(starts[0], 0.5)  # the first run starts at x0 = 0, the box centre
+        distance[kick] = [np.linalg.norm(2 * s - 1 - SHIFT) for s in starts]
+    assert np.allclose(distance[0.0], distance[0.0][0])  # every plain restart is back at x0
+    later = np.mean(distance[0.05][len(distance[0.05]) // 2:])
+    assert later < 0.9 * distance[0.0][0]  # the kicked restarts keep the progress of earlier runs
+    with pytest.raises(ValueError, match="restart_kick"):
+        CMAESConfig(restart_kick=1.5)
 
 
 def test_bad_budget_and_settings_are_named():

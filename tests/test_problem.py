@@ -1,5 +1,6 @@
 """The Problem seam on the real engine, and the `spirob-olr solve` command."""
 
+import dataclasses
 import json
 
 import numpy as np
@@ -108,10 +109,17 @@ def test_a_success_counts_only_if_it_also_passes_at_the_finer_timestep(engine):
     plain = Problem(engine, cond, box, grasp_spec=loose)
     fine = Problem(engine.finer(4), cond, box, grasp_spec=loose)
     verified = Problem(engine, cond, box, grasp_spec=loose, verify_timestep_divisor=4)
-    at_dt, at_fine, ev = plain.evaluate(params), fine.evaluate(params).success, verified.evaluate(params)
+    at_dt, fine_ev, ev = plain.evaluate(params), fine.evaluate(params), verified.evaluate(params)
+    at_fine = fine_ev.success
     assert at_dt.success.any()  # the re-check is exercised
     np.testing.assert_array_equal(ev.success, at_dt.success & at_fine)
     np.testing.assert_array_equal(ev.cost, at_dt.cost)
+    # verify_worst_cost: only the candidates that fail the re-check take the worse of the two costs
+    fragile = at_dt.success & ~at_fine
+    assert fragile.any()
+    worst = dataclasses.replace(verified, verify_worst_cost=True).evaluate(params)
+    np.testing.assert_array_equal(worst.success, ev.success)
+    np.testing.assert_array_equal(worst.cost, np.where(fragile, np.maximum(at_dt.cost, fine_ev.cost), at_dt.cost))
     assert engine.finer(4) is engine.finer(4) and engine.finer(1) is engine
     with pytest.raises(ValueError, match="verify_timestep_divisor"):
         Problem(engine, cond, box, verify_timestep_divisor=0)

@@ -7,3 +7,4 @@ delta: 0.001           # m/s, A_dir regularizer
 failure_penalty: 20.0  # no release, or a diverged rollout
 wrap_either_way: true  # |A_wrap| (mirror-symmetric); false = the paper's counter-clockwise sweep
 speed_hinge: true       # A_vel = max(0, v_min - |v_rel|); false = the paper's v_min - |v_rel| (rewards speed without bound)
+direction_angle: false  # A_dir = (2/pi) * release angle error; false = the paper's 1 - cos (flat near zero)

@@ -8,3 +8,4 @@ push_duration_s: 0.5
 max_push_displacement_m: 0.015
 max_direction_error_deg: 5.0   # throw: the paper's threshold
 verify_timestep_divisor: 4     # a success must also pass at timestep / 4 (1 = off)
+verify_worst_cost: false     # true: a candidate failing that re-check is scored with the worse of its two costs

@@ -42,7 +42,7 @@ def bounds_from_cfg(cfg: Mapping[str, Any]) -> ParamBounds:
 
 def grasp_spec_from_cfg(cfg: Mapping[str, Any]) -> GraspSuccessSpec:
     values = {k: v for k, v in cfg["success"].items()
-              if k not in ("max_direction_error_deg", "verify_timestep_divisor")}
+              if k not in ("max_direction_error_deg", "verify_timestep_divisor", "verify_worst_cost")}
     return from_mapping(GraspSuccessSpec, values, "success")
 
 
@@ -50,7 +50,8 @@ def cmaes_from_cfg(cfg: Mapping[str, Any]) -> CMAESConfig:
     opt = cfg["optimizer"]
     if opt.get("name") != "cmaes":
         raise DesignError(f"optimizer.name must be 'cmaes' here, got {opt.get('name')!r}")
-    return CMAESConfig(sigma0=opt["sigma0"], popsize=opt["popsize"], stall_generations=opt["stall_generations"])
+    return CMAESConfig(sigma0=opt["sigma0"], popsize=opt["popsize"], stall_generations=opt["stall_generations"],
+                       restart_kick=opt["restart_kick"])
 
 
 def condition_from_cfg(cfg: Mapping[str, Any], x_m: float, z_m: float) -> TaskCondition:
@@ -72,7 +73,8 @@ def problem_from_cfg(cfg: Mapping[str, Any], engine, condition: TaskCondition) -
                    horizon_s=float(cfg["horizon_s"]),
                    max_direction_error_deg=float(cfg["success"]["max_direction_error_deg"]),
                    phase_width=float(cfg["actuation"]["phase_width"]),
-                   verify_timestep_divisor=int(cfg["success"].get("verify_timestep_divisor", 1)))
+                   verify_timestep_divisor=int(cfg["success"].get("verify_timestep_divisor", 1)),
+                   verify_worst_cost=bool(cfg["success"]["verify_worst_cost"]))
 
 
 def workspace_from_cfg(cfg: Mapping[str, Any]) -> Workspace:

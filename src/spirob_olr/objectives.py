@@ -55,6 +55,12 @@ class ObjectiveWeights:
         the paper's v_min - |v_rel|. The paper's term keeps paying for speed
         without bound, so with any w_vel > 0 the optimum trades release
         direction for more speed (see :func:`a_vel`). False is the paper's term.
+    direction_angle: score the direction error by its angle theta (2 theta / pi)
+        instead of the paper's 1 - cos theta (see :func:`a_dir`). Both are 0
+        when aligned, 1 at 90 deg and 2 opposite, but 1 - cos theta is flat
+        near zero (~theta^2 / 2: 5 deg costs 0.004, against 0.056), so the few
+        degrees that decide the success test (< 5 deg) weigh almost nothing
+        beside the enclosure term. False is the paper's term.
     Weights must be >= 0 (0 switches a term off: the ablations), delta and
     failure_penalty > 0. The values are our choice (the paper does not list them).
     """
@@ -67,6 +73,7 @@ class ObjectiveWeights:
     failure_penalty: float = 20.0
     wrap_either_way: bool = True
     speed_hinge: bool = False
+    direction_angle: bool = False
 
     def __post_init__(self):
         for f in fields(self):
@@ -87,7 +94,7 @@ class ObjectiveWeights:
         return cls(**{k: v if k in _FLAGS else float(v) for k, v in spec.items()})
 
 
-_FLAGS = ("wrap_either_way", "speed_hinge")  # the boolean fields of ObjectiveWeights
+_FLAGS = ("wrap_either_way", "speed_hinge", "direction_angle")  # the boolean fields of ObjectiveWeights
 
 
 def _at(x: np.ndarray, index) -> np.ndarray:
@@ -201,17 +208,29 @@ def _unit(d_des) -> np.ndarray:
     return d / n
 
 
-def a_dir(v_rel, d_des, delta: float = ObjectiveWeights.delta) -> np.ndarray:
+def a_dir(v_rel, d_des, delta: float = ObjectiveWeights.delta, angle: bool = False) -> np.ndarray:
     """Direction term A_dir = 1 - v_rel . d / (|v_rel| + delta), Eq. (Avel); ~0 aligned, ~2 opposite.
+
+    With s = |v_rel| / (|v_rel| + delta) and theta the angle between v_rel
+    and d (rad), the paper's term is (1 - s) + s (1 - cos theta): a slow
+    release (s -> 0) counts as 90 deg off. With ``angle`` it is
+    (1 - s) + s (2 / pi) theta: the same at 0, 90 and 180 deg and for slow
+    releases, but linear in the error near zero, where the paper's term is
+    quadratic (see :class:`ObjectiveWeights`).
 
     Args:
         v_rel: (nbatch, 2) m/s; d_des: (2,) or (nbatch, 2) desired direction
         (normalized here); delta: m/s, > 0.
     Returns:
-        (nbatch,) dimensionless.
+        (nbatch,) dimensionless, in [0, 2]; NaN where v_rel is NaN.
     """
     v = np.asarray(v_rel, dtype=float)
-    return 1.0 - np.sum(v * _unit(d_des), axis=-1) / (np.linalg.norm(v, axis=-1) + delta)
+    speed = np.linalg.norm(v, axis=-1)
+    if angle:
+        s = speed / (speed + delta)
+        theta = np.radians(np.where(speed > 0, release_direction_error_deg(v, d_des), 90.0))
+        return (1.0 - s) + s * (2.0 / np.pi) * theta
+    return 1.0 - np.sum(v * _unit(d_des), axis=-1) / (speed + delta)
 
 
 def a_vel(v_rel, v_min, hinge: bool = False) -> np.ndarray:
@@ -245,7 +264,8 @@ def j_throw(tip, body, obj, object_vel, contact, d_des, v_min, diverged=None,
     with np.errstate(invalid="ignore"):  # NaN release velocity / diverged states are masked below
         v = v_rel(object_vel, t_plus)
         cost = (j_enc(tip, body, obj, weights, upto=np.maximum(t_minus, 0))
-                + weights.w_dir * a_dir(v, d_des, weights.delta) + weights.w_vel * a_vel(v, v_min, weights.speed_hinge))
+                + weights.w_dir * a_dir(v, d_des, weights.delta, weights.direction_angle)
+                + weights.w_vel * a_vel(v, v_min, weights.speed_hinge))
     failed = t_minus < 0 if diverged is None else (t_minus < 0) | np.asarray(diverged, dtype=bool)
     return _failed(cost, failed, weights)
 

@@ -61,6 +61,10 @@ class Problem:
             success that exists only at one timestep is a numerical artefact,
             not a solution; the re-check costs one finer rollout per passing
             candidate and is not counted as an evaluation.
+        verify_worst_cost: a re-checked candidate that fails at the finer
+            timestep is scored with the worse of its two costs, so a release
+            that exists only at the default timestep stops attracting the
+            search (False: the default-timestep cost, as for every other candidate).
     """
 
     engine: RolloutEngine
@@ -72,6 +76,7 @@ class Problem:
     max_direction_error_deg: float = 5.0
     phase_width: float = PHASE_WIDTH
     verify_timestep_divisor: int = 1
+    verify_worst_cost: bool = False
 
     def __post_init__(self) -> None:
         if int(self.verify_timestep_divisor) != self.verify_timestep_divisor or self.verify_timestep_divisor < 1:
@@ -99,7 +104,8 @@ class Problem:
 
         Successes are confirmed at the finer verification timestep (see
         ``verify_timestep_divisor``); costs and release figures are those of
-        the default timestep.
+        the default timestep, except that ``verify_worst_cost`` scores a
+        candidate that fails the re-check with the worse of its two costs.
         """
         params = np.atleast_2d(params)
         ev = self.score(self.rollout(params), judge)
@@ -107,9 +113,12 @@ class Problem:
             idx = np.flatnonzero(ev.success)
             fine = dataclasses.replace(self, engine=self.engine.finer(self.verify_timestep_divisor),
                                        verify_timestep_divisor=1)
-            success = ev.success.copy()
-            success[idx] = fine.evaluate(params[idx]).success
-            ev = dataclasses.replace(ev, success=success)
+            fine_ev = fine.evaluate(params[idx])
+            success, cost = ev.success.copy(), ev.cost.copy()
+            success[idx] = fine_ev.success
+            if self.verify_worst_cost:
+                cost[idx] = np.where(fine_ev.success, cost[idx], np.maximum(cost[idx], fine_ev.cost))
+            ev = dataclasses.replace(ev, success=success, cost=cost)
         return ev
 
     def score(self, traj: Trajectory, judge: bool = True) -> Evaluation:

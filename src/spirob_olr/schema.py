@@ -52,7 +52,8 @@ ObjectSchema = _schema_of(ObjectSpec)
 SimSchema = _schema_of(SimOptions)
 ObjectiveSchema = _schema_of(ObjectiveWeights)
 SuccessSchema = _schema_of(GraspSuccessSpec, extra=(("max_direction_error_deg", float, field(default=5.0)),
-                                                   ("verify_timestep_divisor", int, field(default=4))))
+                                                   ("verify_timestep_divisor", int, field(default=4)),
+                                                   ("verify_worst_cost", bool, field(default=False))))
 OptimizerSchema = _schema_of(CMAESConfig, extra=(
     ("name", str, field(default="cmaes")),
     ("budget", int, field(default=1500)),

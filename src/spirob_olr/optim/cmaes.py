@@ -19,13 +19,17 @@ __all__ = ["CMAESConfig", "refine_cmaes"]
 class CMAESConfig:
     """sigma0: initial step size in unit-box coordinates (C0 = I there);
     popsize: candidates per generation, all rolled out in one batch;
-    stall_generations: restart from x0 (fresh seed) after this many
-    generations without improving the run's best cost by 1e-3 (0 = never)."""
+    stall_generations: restart (fresh seed) after this many generations
+    without improving the run's best cost by 1e-3 (0 = never);
+    restart_kick: where a restart starts. 0 restarts from x0; > 0 from the
+    best point so far plus a Gaussian kick of this standard deviation per
+    coordinate of the unit box (an iterated local search: it keeps what the
+    earlier runs found instead of searching x0's basin again)."""
 
     sigma0: float = 0.15
     popsize: int = 16
     stall_generations: int = 0
-
+    restart_kick: float = 0.0
 
     def __post_init__(self) -> None:
         if not 0 < self.sigma0 <= 1:
@@ -34,6 +38,8 @@ class CMAESConfig:
             raise ValueError(f"optimizer.popsize must be an integer >= 2, got {self.popsize}")
         if int(self.stall_generations) != self.stall_generations or self.stall_generations < 0:
             raise ValueError(f"optimizer.stall_generations must be an integer >= 0, got {self.stall_generations}")
+        if not 0 <= self.restart_kick <= 1:
+            raise ValueError(f"optimizer.restart_kick must lie in [0, 1], got {self.restart_kick}")
 
 
 def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, config: CMAESConfig = CMAESConfig(),
@@ -45,7 +51,8 @@ def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, confi
     With ``stop_on_success`` it stops at the first candidate that passes
     the success test; ``judge_every=False`` judges only the start and the
     final best (see :class:`BudgetedObjective`). A run that stops (pycma's own criteria) or stalls
-    restarts from x0 with a fresh seed until the budget is spent.
+    restarts with a fresh seed until the budget is spent, from x0 or, with
+    ``config.restart_kick``, from a kicked copy of the best point so far.
     Deterministic for a given seed (pycma is seeded with ``seed + 1``
     because its seed 0 means "from the clock").
     """
@@ -55,7 +62,11 @@ def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, confi
     try:
         objective(z0[None])
         for restart in itertools.count():
-            es = cma.CMAEvolutionStrategy(z0, config.sigma0, {
+            start = z0
+            if restart and config.restart_kick:
+                kick = np.random.default_rng([int(seed), restart]).normal(0.0, config.restart_kick, z0.shape)
+                start = np.clip(objective.to_unit(objective.best_x) + kick, 0.0, 1.0)
+            es = cma.CMAEvolutionStrategy(start, config.sigma0, {
                 "popsize": int(config.popsize), "bounds": [0.0, 1.0], "seed": int(seed) + 1 + 7919 * restart,
                 "verbose": -9, "maxfevals": np.inf, "tolfun": 0.0, "tolfunhist": 0.0,
                 "tolflatfitness": 10**9, "tolstagnation": 10**9, "tolx": 1e-9,

@@ -66,7 +66,8 @@ def random_starts(cfg: Mapping[str, Any], setting: str, n: int) -> np.ndarray:
 
 
 def run_ablation(cfg: Mapping[str, Any], setting: str, name: str, conditions: Sequence[TaskCondition],
-                 nn_starts: np.ndarray, out_dir: Path, on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
+                 nn_starts: np.ndarray, out_dir: Path,
+                 on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
     """CMA-ES on ``conditions`` under ablation ``name`` (one of :data:`ABLATIONS`), resumable."""
     if name not in ABLATIONS:
         raise ValueError(f"unknown ablation {name!r}; known: {list(ABLATIONS)}")
