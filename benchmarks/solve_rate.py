@@ -13,6 +13,10 @@ prints r, the start distance of the object from the robot base (m): throws
 from close to the base fail far more often (README, "Solving one condition").
 
     python benchmarks/solve_rate.py [--grasps 10] [--throws 5] [--out results.json] [overrides...]
+
+Overrides are Hydra-style config values, e.g. the throw-search switches
+(README, "Costs and success tests"): objective.direction_angle=true
+optimizer.restart_kick=0.25 success.verify_worst_cost=true.
 """
 
 from __future__ import annotations
