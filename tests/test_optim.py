@@ -57,8 +57,6 @@ def test_same_seed_same_run_different_seed_different_run():
 
 def test_restart_kick_restarts_from_the_best_point_so_far(monkeypatch):
     """Plain restarts go back to x0; with restart_kick they start near what earlier runs found."""
-    import spirob_olr.optim.cmaes as cmaes_module
-
     starts = []
 
     class Recording(cma.CMAEvolutionStrategy):
@@ -66,7 +64,7 @@ def test_restart_kick_restarts_from_the_best_point_so_far(monkeypatch):
             starts.append(np.array(x0, dtype=float))
             super().__init__(x0, *args, **kwargs)
 
-    monkeypatch.setattr(cmaes_module.cma, "CMAEvolutionStrategy", Recording)
+    monkeypatch.setattr(cma, "CMAEvolutionStrategy", Recording)  # the module refine_cmaes uses
     distance = {}
     for kick in (0.0, 0.05):
         starts.clear()
