@@ -49,6 +49,8 @@ objective:
   wrap_either_way: true
   speed_hinge: true
   direction_angle: false
+  w_hold: 0.0
+  hold_window_s: 0.1
 success:
   near_distance_m: 0.045
   min_coverage_deg: 240.0
@@ -58,6 +60,7 @@ success:
   push_duration_s: 0.5
   max_push_displacement_m: 0.015
   max_direction_error_deg: 5.0
+  min_hold_fraction: 0.0
   verify_timestep_divisor: 4
   verify_worst_cost: false
 actuation:

@@ -10,6 +10,8 @@ from spirob_olr.objectives import (
     a_gap,
     a_vel,
     a_wrap,
+    hold_fraction,
+    hold_window_steps,
     find_release,
     grasp_cost,
     j_enc,
@@ -252,6 +254,40 @@ def test_direction_angle_is_linear_near_zero_and_agrees_at_0_90_180():
     s = 3.0 / (3.0 + 1e-3)
     assert angle_cost[0] - paper_cost[0] == pytest.approx(50 * s * (1 / 9 - (1 - math.cos(math.radians(10)))), abs=1e-9)
     np.testing.assert_array_equal(angle_cost[1:], [20.0, 20.0])
+
+
+def test_hold_fraction_tells_a_carried_release_from_a_strike():
+    """Share of the window ending at t_rel^- in contact: ~1 carried, contact time / window for a strike."""
+    contact = np.zeros((5, 40), dtype=bool)
+    contact[0, 5:30] = True                  # carried for 25 steps, released at step 30
+    contact[1, 27:30] = True                 # a 3-step strike
+    contact[2, [20, 22, 24, 26, 28, 29]] = True  # chattering contact, 6 of the last 10 states
+    contact[3, 0:4] = True                   # released at step 4: the window reaches before t = 0
+    # row 4: never in contact -> no release
+    np.testing.assert_allclose(hold_fraction(contact, 10), [1.0, 0.3, 0.6, 0.4, 0.0], atol=1e-12)
+    np.testing.assert_allclose(hold_fraction(contact[:1], 25), [1.0])
+    np.testing.assert_allclose(hold_fraction(contact[:1], 50), [0.5])
+    contact[0, -1] = True                    # contact regained at the end: no release, 0
+    assert hold_fraction(contact[:1], 10)[0] == 0.0
+    assert hold_window_steps(0.1, 0.002) == 50 and hold_window_steps(0.1, 0.0005) == 200
+    assert hold_window_steps(1e-4, 0.002) == 1
+
+
+def test_hold_term_charges_the_unheld_share_of_the_window():
+    tip, body, obj, vel, contact, diverged = throw_scene()  # row 0: in contact for steps 40-120, release at 121
+    w = ObjectiveWeights(speed_hinge=True)
+    base = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, w)
+    dt = 0.01
+    held = ObjectiveWeights(speed_hinge=True, w_hold=10.0, hold_window_s=0.4)   # 40 steps, all in contact
+    long = ObjectiveWeights(speed_hinge=True, w_hold=10.0, hold_window_s=1.62)  # 162 steps, 81 in contact
+    assert j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, held, dt)[0] == pytest.approx(base[0])
+    cost = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, long, dt)
+    assert cost[0] == pytest.approx(base[0] + 10.0 * 0.5, abs=1e-9)
+    np.testing.assert_array_equal(cost[1:], [20.0, 20.0])
+    with pytest.raises(ValueError, match="timestep_s"):
+        j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, long)
+    with pytest.raises(ValueError, match="hold_window_s"):
+        ObjectiveWeights(hold_window_s=0.0)
 
 
 def test_trajectory_wrappers():

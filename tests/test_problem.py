@@ -123,3 +123,23 @@ def test_a_success_counts_only_if_it_also_passes_at_the_finer_timestep(engine):
     assert engine.finer(4) is engine.finer(4) and engine.finer(1) is engine
     with pytest.raises(ValueError, match="verify_timestep_divisor"):
         Problem(engine, cond, box, verify_timestep_divisor=0)
+
+
+def test_min_hold_fraction_fails_released_throws_that_were_not_held(engine):
+    """success.min_hold_fraction: a throw succeeds only if the object was carried before its release."""
+    cond = TaskCondition.throw(*PROBE_OBJECT, direction_deg=90.0, v_min_mps=0.0)
+    box = DEFAULT_BOUNDS
+    params = box.lower + np.random.default_rng(1).uniform(size=(16, box.lower.size)) * (box.upper - box.lower)
+    loose = Problem(engine, cond, box, max_direction_error_deg=180.0)  # every release passes
+    ev = loose.evaluate(params)
+    released = ev.release_index >= 0
+    assert released.any()
+    np.testing.assert_array_equal(ev.success, released & ~ev.diverged)
+    held = ev.hold_fraction
+    assert ((held >= 0) & (held <= 1) | np.isnan(held)).all()
+    strict = dataclasses.replace(loose, min_hold_fraction=0.5).evaluate(params)
+    np.testing.assert_array_equal(strict.success, ev.success & (held >= 0.5))
+    assert 0 < strict.success.sum() < ev.success.sum()  # some releases were carried, some were strikes
+    np.testing.assert_array_equal(strict.cost, ev.cost)  # the test alone leaves the cost alone
+    with pytest.raises(ValueError, match="min_hold_fraction"):
+        Problem(engine, cond, box, min_hold_fraction=1.5)

@@ -8,3 +8,5 @@ failure_penalty: 20.0  # no release, or a diverged rollout
 wrap_either_way: true  # |A_wrap| (mirror-symmetric); false = the paper's counter-clockwise sweep
 speed_hinge: true       # A_vel = max(0, v_min - |v_rel|); false = the paper's v_min - |v_rel| (rewards speed without bound)
 direction_angle: false  # A_dir = (2/pi) * release angle error; false = the paper's 1 - cos (flat near zero)
+w_hold: 0.0             # J_throw hold term w_hold * (1 - hold fraction); 0 = the paper's J_throw
+hold_window_s: 0.1      # s before release over which the hold fraction is measured

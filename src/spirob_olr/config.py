@@ -40,9 +40,12 @@ def bounds_from_cfg(cfg: Mapping[str, Any]) -> ParamBounds:
     return ParamBounds.from_dict(cfg["actuation"]["bounds"])
 
 
+_THROW_SUCCESS_KEYS = ("max_direction_error_deg", "min_hold_fraction", "verify_timestep_divisor", "verify_worst_cost")
+
+
 def grasp_spec_from_cfg(cfg: Mapping[str, Any]) -> GraspSuccessSpec:
     values = {k: v for k, v in cfg["success"].items()
-              if k not in ("max_direction_error_deg", "verify_timestep_divisor", "verify_worst_cost")}
+              if k not in _THROW_SUCCESS_KEYS}
     return from_mapping(GraspSuccessSpec, values, "success")
 
 
@@ -72,6 +75,7 @@ def problem_from_cfg(cfg: Mapping[str, Any], engine, condition: TaskCondition) -
                    weights=weights_from_cfg(cfg), grasp_spec=grasp_spec_from_cfg(cfg),
                    horizon_s=float(cfg["horizon_s"]),
                    max_direction_error_deg=float(cfg["success"]["max_direction_error_deg"]),
+                   min_hold_fraction=float(cfg["success"]["min_hold_fraction"]),
                    phase_width=float(cfg["actuation"]["phase_width"]),
                    verify_timestep_divisor=int(cfg["success"].get("verify_timestep_divisor", 1)),
                    verify_worst_cost=bool(cfg["success"]["verify_worst_cost"]))

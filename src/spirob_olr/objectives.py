@@ -27,6 +27,8 @@ __all__ = [
     "v_rel",
     "a_dir",
     "a_vel",
+    "hold_window_steps",
+    "hold_fraction",
     "j_throw",
     "release_direction_error_deg",
     "throw_success",
@@ -61,8 +63,16 @@ class ObjectiveWeights:
         near zero (~theta^2 / 2: 5 deg costs 0.004, against 0.056), so the few
         degrees that decide the success test (< 5 deg) weigh almost nothing
         beside the enclosure term. False is the paper's term.
-    Weights must be >= 0 (0 switches a term off: the ablations), delta and
-    failure_penalty > 0. The values are our choice (the paper does not list them).
+    w_hold: dimensionless, weight of the hold term 1 - :func:`hold_fraction`
+        in J_throw (0, the default, is the paper's J_throw). It charges a
+        release that was not preceded by a hold: a strike of the whipping tip
+        launches the object after a few ms of contact, and its direction is
+        not converged in the timestep (README, "Solving one condition").
+    hold_window_s: s, the window before t_rel^- over which the hold is measured
+        (also used by the throw success test's ``success.min_hold_fraction``).
+    Weights must be >= 0 (0 switches a term off: the ablations), delta,
+    failure_penalty and hold_window_s > 0. The values are our choice (the
+    paper does not list them).
     """
 
     w_wrap: float = 1.0
@@ -74,13 +84,15 @@ class ObjectiveWeights:
     wrap_either_way: bool = True
     speed_hinge: bool = False
     direction_angle: bool = False
+    w_hold: float = 0.0
+    hold_window_s: float = 0.1
 
     def __post_init__(self):
         for f in fields(self):
             if f.name in _FLAGS:
                 continue
             value = getattr(self, f.name)
-            strict = f.name in ("delta", "failure_penalty")
+            strict = f.name in ("delta", "failure_penalty", "hold_window_s")
             if not (np.isfinite(value) and (value > 0 if strict else value >= 0)):
                 bound = "> 0" if strict else ">= 0"
                 raise ValueError(f"ObjectiveWeights.{f.name} must be finite and {bound}, got {value!r}")
@@ -246,17 +258,46 @@ def a_vel(v_rel, v_min, hinge: bool = False) -> np.ndarray:
     return np.maximum(shortfall, 0.0) if hinge else shortfall
 
 
+def hold_window_steps(window_s: float, timestep_s: float) -> int:
+    """Number of physics steps in a hold window of ``window_s`` seconds (at least 1)."""
+    return max(1, int(round(window_s / timestep_s)))
+
+
+def hold_fraction(contact, window_steps: int) -> np.ndarray:
+    """Share of the ``window_steps`` states ending at t_rel^- in which the object touches the robot.
+
+    A throw that picked the object up and carried it scores about 1; a strike
+    (a whipping tip hits the object and launches it after a few ms of
+    contact) scores about contact time / window. States before t = 0 count
+    as contact-free, and a rollout without a release scores 0.
+
+    Args:
+        contact: (nbatch, nstep) bool, any robot unit touches the object.
+        window_steps: window length in steps (:func:`hold_window_steps`).
+    Returns:
+        (nbatch,) in [0, 1].
+    """
+    contact = np.asarray(contact, dtype=bool)
+    t_minus, _ = find_release(contact)
+    counts = np.concatenate([np.zeros((contact.shape[0], 1)), np.cumsum(contact, axis=1)], axis=1)
+    rows, first = np.arange(contact.shape[0]), np.maximum(t_minus - int(window_steps) + 1, 0)
+    held = (counts[rows, t_minus + 1] - counts[rows, first]) / int(window_steps)
+    return np.where(t_minus >= 0, held, 0.0)
+
+
 def j_throw(tip, body, obj, object_vel, contact, d_des, v_min, diverged=None,
-            weights: ObjectiveWeights = ObjectiveWeights()) -> np.ndarray:
+            weights: ObjectiveWeights = ObjectiveWeights(), timestep_s: float | None = None) -> np.ndarray:
     """Pick-and-throw cost, Eq. (Jthrow).
 
-    J_throw = J_enc(t_rel^-) + w_dir A_dir + w_vel A_vel; ``failure_penalty``
-    without a release (:func:`find_release`) or when ``diverged``.
+    J_throw = J_enc(t_rel^-) + w_dir A_dir + w_vel A_vel, plus
+    w_hold (1 - :func:`hold_fraction`) when ``weights.w_hold`` > 0;
+    ``failure_penalty`` without a release (:func:`find_release`) or when ``diverged``.
 
     Args:
         tip, obj, object_vel: (nbatch, nstep, 2); body: (nbatch, nstep, N, 2);
         contact: (nbatch, nstep) bool; d_des: (2,) or (nbatch, 2) desired
-        release direction; v_min: m/s speed reference; diverged: optional (nbatch,) bool.
+        release direction; v_min: m/s speed reference; diverged: optional (nbatch,) bool;
+        timestep_s: s between states, needed only for the hold term.
     Returns:
         (nbatch,).
     """
@@ -266,6 +307,11 @@ def j_throw(tip, body, obj, object_vel, contact, d_des, v_min, diverged=None,
         cost = (j_enc(tip, body, obj, weights, upto=np.maximum(t_minus, 0))
                 + weights.w_dir * a_dir(v, d_des, weights.delta, weights.direction_angle)
                 + weights.w_vel * a_vel(v, v_min, weights.speed_hinge))
+    if weights.w_hold:
+        if timestep_s is None:
+            raise ValueError("j_throw needs timestep_s when weights.w_hold > 0 (the hold window is in seconds)")
+        cost = cost + weights.w_hold * (1.0 - hold_fraction(contact, hold_window_steps(weights.hold_window_s,
+                                                                                       timestep_s)))
     failed = t_minus < 0 if diverged is None else (t_minus < 0) | np.asarray(diverged, dtype=bool)
     return _failed(cost, failed, weights)
 
@@ -299,7 +345,12 @@ def grasp_cost(traj, weights: ObjectiveWeights = ObjectiveWeights()) -> np.ndarr
 def throw_cost(traj, d_des, v_min, weights: ObjectiveWeights = ObjectiveWeights()) -> np.ndarray:
     """:func:`j_throw` of a :class:`~spirob_olr.sim.engine.Trajectory`, (nbatch,)."""
     return j_throw(traj.tip, traj.body, traj.object_pos, traj.object_vel, traj.contact,
-                   d_des, v_min, traj.diverged, weights)
+                   d_des, v_min, traj.diverged, weights, timestep_of(traj))
+
+
+def timestep_of(traj) -> float:
+    """Seconds between the states of a Trajectory (its ``times`` axis)."""
+    return float(traj.times[1] - traj.times[0])
 
 
 def release_velocity_of(traj) -> np.ndarray:

@@ -13,8 +13,8 @@ import numpy as np
 
 from .actuation import PHASE_WIDTH, ParamBounds, tendon_commands
 from .conditions import TaskCondition
-from .objectives import (ObjectiveWeights, find_release, grasp_cost, release_direction_error_deg,
-                         throw_cost, throw_success, v_rel)
+from .objectives import (ObjectiveWeights, find_release, grasp_cost, hold_fraction, hold_window_steps,
+                         release_direction_error_deg, throw_cost, throw_success, v_rel)
 from .sim.engine import RolloutEngine, Trajectory
 from .success import GraspSuccessSpec, grasp_success
 
@@ -27,8 +27,9 @@ class Evaluation:
 
     cost: J_grasp or J_throw; success: the task's success test; diverged:
     the rollout blew up (scored with the failure penalty, never a success).
-    Throw only (NaN for grasps): release_speed_mps, direction_error_deg;
-    release_index: t_rel^+ step or -1.
+    Throw only (NaN for grasps): release_speed_mps, direction_error_deg,
+    hold_fraction (:func:`~spirob_olr.objectives.hold_fraction` over the
+    configured hold window); release_index: t_rel^+ step or -1.
     """
 
     cost: np.ndarray
@@ -37,6 +38,7 @@ class Evaluation:
     release_speed_mps: np.ndarray
     direction_error_deg: np.ndarray
     release_index: np.ndarray
+    hold_fraction: np.ndarray
 
     def __len__(self) -> int:
         return int(self.cost.shape[0])
@@ -54,6 +56,10 @@ class Problem:
         grasp_spec: grasp success thresholds.
         horizon_s: control horizon T (s).
         max_direction_error_deg: throw success threshold.
+        min_hold_fraction: a throw succeeds only if the object touched the
+            robot during at least this share of the ``weights.hold_window_s``
+            before release (0 = no hold test, the paper's throw success). It
+            tells a pick-and-throw from a strike of the whipping tip.
         phase_width: transition width of g(t)'s phase functions.
         verify_timestep_divisor: a candidate that passes its success test is
             re-simulated at ``timestep / verify_timestep_divisor`` and counts
@@ -74,6 +80,7 @@ class Problem:
     grasp_spec: GraspSuccessSpec = field(default_factory=GraspSuccessSpec)
     horizon_s: float = 3.5
     max_direction_error_deg: float = 5.0
+    min_hold_fraction: float = 0.0
     phase_width: float = PHASE_WIDTH
     verify_timestep_divisor: int = 1
     verify_worst_cost: bool = False
@@ -82,6 +89,8 @@ class Problem:
         if int(self.verify_timestep_divisor) != self.verify_timestep_divisor or self.verify_timestep_divisor < 1:
             raise ValueError(f"success.verify_timestep_divisor must be a positive integer, got "
                              f"{self.verify_timestep_divisor!r}")
+        if not 0.0 <= self.min_hold_fraction <= 1.0:
+            raise ValueError(f"success.min_hold_fraction must lie in [0, 1], got {self.min_hold_fraction!r}")
         self.times = np.arange(self.engine.nstep_for(self.horizon_s)) * self.engine.timestep
 
     @property
@@ -128,19 +137,25 @@ class Problem:
             d_des, v_min = np.asarray(self.condition.direction), self.condition.v_min_mps
             _, t_plus = find_release(traj.contact)
             v = np.where(traj.diverged[:, None], np.nan, v_rel(traj.object_vel, t_plus))
+            held = hold_fraction(traj.contact, hold_window_steps(self.weights.hold_window_s, self.engine.timestep))
+            held = np.where(traj.diverged, np.nan, held)
+            success = throw_success(v, d_des, v_min, self.max_direction_error_deg) & ~traj.diverged
+            if self.min_hold_fraction > 0:
+                success &= held >= self.min_hold_fraction
             return Evaluation(
                 cost=throw_cost(traj, d_des, v_min, self.weights),
-                success=throw_success(v, d_des, v_min, self.max_direction_error_deg) & ~traj.diverged,
+                success=success,
                 diverged=traj.diverged.copy(),
                 release_speed_mps=np.linalg.norm(v, axis=-1),
                 direction_error_deg=release_direction_error_deg(v, d_des),
                 release_index=np.where(traj.diverged, -1, t_plus),
+                hold_fraction=held,
             )
         success = (grasp_success(self.engine, traj, self.grasp_spec, self.condition.obstacle)
                    if judge else np.zeros(n, bool))
         return Evaluation(cost=grasp_cost(traj, self.weights), success=success, diverged=traj.diverged.copy(),
                           release_speed_mps=nan, direction_error_deg=nan.copy(),
-                          release_index=np.full(n, -1))
+                          release_index=np.full(n, -1), hold_fraction=nan.copy())
 
 
 @dataclass
@@ -164,4 +179,4 @@ class FunctionProblem:
         nan = np.full(cost.shape, np.nan)
         return Evaluation(cost=cost, success=cost <= self.success_below, diverged=np.zeros(cost.shape, bool),
                           release_speed_mps=nan, direction_error_deg=nan.copy(),
-                          release_index=np.full(cost.shape, -1))
+                          release_index=np.full(cost.shape, -1), hold_fraction=nan.copy())

@@ -52,6 +52,7 @@ ObjectSchema = _schema_of(ObjectSpec)
 SimSchema = _schema_of(SimOptions)
 ObjectiveSchema = _schema_of(ObjectiveWeights)
 SuccessSchema = _schema_of(GraspSuccessSpec, extra=(("max_direction_error_deg", float, field(default=5.0)),
+                                                   ("min_hold_fraction", float, field(default=0.0)),
                                                    ("verify_timestep_divisor", int, field(default=4)),
                                                    ("verify_worst_cost", bool, field(default=False))))
 OptimizerSchema = _schema_of(CMAESConfig, extra=(

@@ -63,7 +63,8 @@ def refine_summary(records: Sequence[dict]) -> dict[str, Any]:
 
 def _release_summary(records: Sequence[dict]) -> dict[str, Any]:
     """Throws: mean release-direction error (deg) and speed (m/s) of the kept solutions, over every trial
-    with a release (None for grasps). A trial without a release has no direction; it is counted apart."""
+    with a release (None for grasps), and their median hold fraction (about 1: the object was carried to
+    its release; well below 1: a strike). A trial without a release has no direction; it is counted apart."""
     released = [r["outcome"] for r in records if r.get("outcome", {}).get("direction_error_deg") is not None]
     if not released:
         return {}
@@ -72,6 +73,7 @@ def _release_summary(records: Sequence[dict]) -> dict[str, Any]:
         "mean_direction_error_deg": float(np.mean([o["direction_error_deg"] for o in released])),
         "median_direction_error_deg": float(np.median([o["direction_error_deg"] for o in released])),
         "mean_release_speed_mps": float(np.mean([o["release_speed_mps"] for o in released])),
+        "median_hold_fraction": float(np.median([o["hold_fraction"] for o in released])),
     }
 
 

@@ -66,6 +66,7 @@ def write_solution(problem: Problem, result: SolveResult, out: Path) -> dict:
         "wall_time_s": result.wall_time_s,
         "release_speed_mps": float(ev.release_speed_mps[0]),
         "direction_error_deg": float(ev.direction_error_deg[0]),
+        "hold_fraction": float(ev.hold_fraction[0]),
         "diverged": bool(ev.diverged[0]),
     }
     (out / "solution.json").write_text(json.dumps(summary, indent=2) + "\n")
