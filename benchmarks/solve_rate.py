@@ -16,7 +16,10 @@ from close to the base fail far more often (README, "Solving one condition").
 
 Overrides are Hydra-style config values, e.g. the throw-search switches
 (README, "Costs and success tests"): objective.direction_angle=true
-optimizer.restart_kick=0.25 success.verify_worst_cost=true.
+optimizer.restart_kick=0.25 success.verify_worst_cost=true, or the hold
+requirement objective.w_hold=10 success.min_hold_fraction=0.8. Each throw row
+also prints the kept release's hold fraction ("held": the share of the
+0.1 s before release in contact; about 1 carried, well below 1 a strike).
 """
 
 from __future__ import annotations
@@ -69,6 +72,7 @@ def main() -> None:
                                           .evaluate(res.success_x[None]).success[0]) for e in (fine, finer))
             kept = problem.evaluate(solved.solution[None], judge=False)  # the first success, else the best
             dir_err, speed = float(kept.direction_error_deg[0]), float(kept.release_speed_mps[0])
+            held = float(kept.hold_fraction[0])
             label = task if task == "grasp" else f"throw {direction:.0f}/{v_min}"
             rows.append({"setting": label, "condition_id": cond.condition_id, "x_m": cond.object_x_m,
                          "z_m": cond.object_z_m, "base_distance_m": float(np.hypot(cond.object_x_m, cond.object_z_m)),
@@ -77,12 +81,13 @@ def main() -> None:
                          "fine_timestep_success": fine_ok, "finer_timestep_success": finer_ok,
                          "best_cost": res.best_cost,
                          "direction_error_deg": None if np.isnan(dir_err) else dir_err,
-                         "release_speed_mps": None if np.isnan(speed) else speed})
+                         "release_speed_mps": None if np.isnan(speed) else speed,
+                         "hold_fraction": None if np.isnan(held) else held})
             r = rows[-1]
             print(f"{label:16s} ({r['x_m']:+.3f}, {r['z_m']:+.3f}) r={r['base_distance_m']:.3f}  "
                   f"success={r['success']!s:5}  evals={r['evals_to_success'] or '-':>5}  {r['wall_time_s']:6.1f} s  "
                   f"dt/4={'-' if fine_ok is None else fine_ok}  dt/8={'-' if finer_ok is None else finer_ok}"
-                  + ("" if task == "grasp" else f"  kept: {dir_err:.1f} deg, {speed:.2f} m/s"),
+                  + ("" if task == "grasp" else f"  kept: {dir_err:.1f} deg, {speed:.2f} m/s, held {held:.2f}"),
                   flush=True)
 
     print(f"\nbudgets: grasp {args.grasp_budget}, throw {args.throw_budget} rollouts; "

@@ -194,7 +194,8 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
             f"| {label} | ours | {r['successes']}/{r['n']} ({_pct(r['success_rate'])}) "
             f"| {_num(r.get('mean_direction_error_deg'), '{:.1f} deg')} "
             f"| {_num(r.get('mean_release_speed_mps'), '{:.2f} m/s')} "
-            f"(median {_num(r.get('median_release_speed_mps'), '{:.2f}')}; v_min {spec['v_min_mps']}) "
+            f"(median {_num(r.get('median_release_speed_mps'), '{:.2f}')}; v_min {spec['v_min_mps']}; "
+            f"median hold fraction {_num(r.get('median_hold_fraction'), '{:.2f}')}) "
             f"| {_num(train_time, '{:.1f} s')} | {_num(t.get('median_wall_time_s'), '{:.2f} s')} "
             f"| {_num(r['median_evals_to_success'])} |")
         if paper:
