@@ -1,0 +1,90 @@
+"""Are the throws the search finds converged in the timestep? Strikes against carried throws.
+
+Runs CMA-ES on one throw condition from the neutral start (no stop at the
+first success, no 0.5 ms re-check), keeps the last ``--keep`` candidates that
+pass the throw test at the default timestep, and re-runs each at timestep /
+2, / 4 and / 8. Prints, per candidate, the hold fraction (share of the
+``objective.hold_window_s`` before release in contact: about 1 carried, well
+below 1 a strike), the release speed and the direction error at each
+timestep; then, for strikes and carried throws apart, how many still pass and
+how far the direction moves between timestep / 4 and / 8. README, "Solving
+one condition", quotes the default run.
+
+    python benchmarks/throw_convergence.py [--x 0.2152 --z 0.1331 --direction 135 --v-min 0.18]
+        [--budget 1500] [--keep 40] [overrides...]
+
+Overrides are Hydra-style config values, e.g. objective.w_hold=10 to search for
+carried throws.
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+
+import numpy as np
+
+from spirob_olr.cli import load_config
+from spirob_olr.conditions import TaskCondition
+from spirob_olr.config import cmaes_from_cfg, problem_from_cfg, scene_from_cfg
+from spirob_olr.pipeline.solve import solve_condition
+from spirob_olr.problem import Problem
+from spirob_olr.sim import RolloutEngine
+
+DIVISORS = (1, 2, 4, 8)
+CARRIED = 0.8  # hold fraction from which a release counts as carried
+
+
+@dataclasses.dataclass
+class RecordingProblem(Problem):
+    """A Problem that keeps every candidate passing its success test, in evaluation order."""
+
+    passed: list = dataclasses.field(default_factory=list)
+
+    def evaluate(self, params, judge=True):
+        ev = super().evaluate(params, judge)
+        if judge:
+            self.passed.extend(np.atleast_2d(params)[ev.success])
+        return ev
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--x", type=float, default=0.2152, help="object start x (m)")
+    parser.add_argument("--z", type=float, default=0.1331, help="object start z (m)")
+    parser.add_argument("--direction", type=float, default=135.0, help="release direction (deg from +x)")
+    parser.add_argument("--v-min", type=float, default=0.18, help="minimum release speed (m/s)")
+    parser.add_argument("--budget", type=int, default=1500)
+    parser.add_argument("--keep", type=int, default=40, help="re-run the last this many passing candidates")
+    args, overrides = parser.parse_known_args()
+    cfg = load_config(overrides)
+    engine = RolloutEngine(scene_from_cfg(cfg), nthread=cfg["parallel"]["nthread"])
+    cond = TaskCondition.throw(args.x, args.z, args.direction, args.v_min)
+    plain = dataclasses.replace(problem_from_cfg(cfg, engine, cond), verify_timestep_divisor=1)
+    problem = RecordingProblem(**{f.name: getattr(plain, f.name) for f in dataclasses.fields(Problem)})
+    solve_condition(problem, cmaes_from_cfg(cfg), args.budget, cfg["seed"], stop_on_success=False)
+    if not problem.passed:
+        print(f"no candidate of {args.budget} passes at {engine.timestep * 1e3:.1f} ms")
+        return
+    params = np.array(problem.passed[-args.keep:])
+    evs = {k: dataclasses.replace(plain, engine=engine.finer(k)).evaluate(params) for k in DIVISORS}
+    held = evs[1].hold_fraction
+    print(f"{len(problem.passed)} of {args.budget} candidates pass at {engine.timestep * 1e3:.1f} ms; "
+          f"re-running the last {len(params)}")
+    print(f"{'hold':>5s} {'speed m/s':>9s} " + " ".join(f"{'err at /' + str(k):>10s}" for k in DIVISORS))
+    for i in np.argsort(held):
+        print(f"{held[i]:5.2f} {evs[1].release_speed_mps[i]:9.2f} "
+              + " ".join(f"{evs[k].direction_error_deg[i]:10.1f}" for k in DIVISORS))
+    print(f"\n{'kind':8s} {'n':>3s} " + " ".join(f"{'pass /' + str(k):>8s}" for k in DIVISORS)
+          + f" {'median |err/4 - err/8|':>23s} {'max':>6s}")
+    for kind, sel in (("strike", held < CARRIED), ("carried", held >= CARRIED)):
+        if not sel.any():
+            print(f"{kind:8s} {0:3d}")
+            continue
+        drift = np.abs(evs[4].direction_error_deg[sel] - evs[8].direction_error_deg[sel])
+        print(f"{kind:8s} {int(sel.sum()):3d} " + " ".join(f"{int(evs[k].success[sel].sum()):8d}" for k in DIVISORS)
+              + f" {np.median(drift):19.1f} deg {drift.max():6.1f}")
+
+
+if __name__ == "__main__":
+    main()
