@@ -19,7 +19,8 @@ Overrides are Hydra-style config values, e.g. the throw-search switches
 optimizer.restart_kick=0.25 success.verify_worst_cost=true, or the hold
 requirement objective.w_hold=10 success.min_hold_fraction=0.8. Each throw row
 also prints the kept release's hold fraction ("held": the share of the
-0.1 s before release in contact; about 1 carried, well below 1 a strike).
+objective.hold_window_s before release in contact; about 1 carried, well
+below 1 a strike).
 """
 
 from __future__ import annotations
