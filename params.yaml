@@ -45,7 +45,7 @@ objective:
   w_dir: 50.0
   w_vel: 10.0
   delta: 0.001
-  failure_penalty: 20.0
+  failure_penalty: 120.0
   wrap_either_way: true
   speed_hinge: true
   direction_angle: false

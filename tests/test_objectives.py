@@ -25,6 +25,8 @@ from spirob_olr.objectives import (
 )
 from spirob_olr.sim.engine import Trajectory
 
+PENALTY = ObjectiveWeights().failure_penalty
+
 NSTEP = 201
 W = ObjectiveWeights()
 
@@ -49,7 +51,7 @@ def ring(centre, radius, n=12):
 # --- weights ---------------------------------------------------------------------
 
 def test_weights_defaults_and_from_dict():
-    assert (W.w_wrap, W.w_gap, W.w_dir, W.w_vel, W.delta, W.failure_penalty) == (1.0, 20.0, 50.0, 10.0, 1e-3, 20.0)
+    assert (W.w_wrap, W.w_gap, W.w_dir, W.w_vel, W.delta, W.failure_penalty) == (1.0, 20.0, 50.0, 10.0, 1e-3, 120.0)
     w = ObjectiveWeights.from_dict({"w_gap": 3, "failure_penalty": 50.0})
     assert (w.w_gap, w.failure_penalty, w.w_wrap) == (3.0, 50.0, 1.0)
     with pytest.raises(ValueError, match="w_gapp"):
@@ -120,7 +122,7 @@ def test_diverged_grasp_gets_penalty_without_warnings():
     with warnings.catch_warnings():
         warnings.simplefilter("error")
         cost = j_grasp(tip, body, obj, diverged=np.array([True, True]))
-    np.testing.assert_array_equal(cost, [20.0, 20.0])
+    np.testing.assert_array_equal(cost, [PENALTY, PENALTY])
 
 
 # --- release ---------------------------------------------------------------------
@@ -203,7 +205,7 @@ def test_j_throw_hand_value_and_failures():
     # J_enc(t^- = 120): sweep pi * 120/200, gap 0.05; aligned 3 m/s vs v_min 2.5
     expected = -np.pi * 0.6 + 20 * 0.05 + 50 * (1 - 3 / (3 + 1e-3)) + 10 * (2.5 - 3.0)
     assert cost[0] == pytest.approx(expected, abs=1e-9)
-    np.testing.assert_array_equal(cost[1:], [20.0, 20.0])
+    np.testing.assert_array_equal(cost[1:], [PENALTY, PENALTY])
 
 
 def test_speed_hinge_charges_only_a_shortfall():
@@ -219,7 +221,7 @@ def test_speed_hinge_charges_only_a_shortfall():
     assert hinged[0] == pytest.approx(paper[0] + 10 * 0.5, abs=1e-9)
     slow = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 3.5, diverged, ObjectiveWeights(speed_hinge=True))
     assert slow[0] == pytest.approx(hinged[0] + 10 * 0.5, abs=1e-9)  # a 0.5 m/s shortfall is charged
-    np.testing.assert_array_equal(hinged[1:], [20.0, 20.0])
+    np.testing.assert_array_equal(hinged[1:], [PENALTY, PENALTY])
 
 
 def test_direction_angle_is_linear_near_zero_and_agrees_at_0_90_180():
@@ -253,7 +255,7 @@ def test_direction_angle_is_linear_near_zero_and_agrees_at_0_90_180():
                                                                                             direction_angle=True))
     s = 3.0 / (3.0 + 1e-3)
     assert angle_cost[0] - paper_cost[0] == pytest.approx(50 * s * (1 / 9 - (1 - math.cos(math.radians(10)))), abs=1e-9)
-    np.testing.assert_array_equal(angle_cost[1:], [20.0, 20.0])
+    np.testing.assert_array_equal(angle_cost[1:], [PENALTY, PENALTY])
 
 
 def test_hold_fraction_tells_a_carried_release_from_a_strike():
@@ -280,11 +282,14 @@ def test_hold_term_charges_the_unheld_share_of_the_window():
     dt = 0.01
     held = ObjectiveWeights(speed_hinge=True, w_hold=10.0, hold_window_s=0.4)   # 40 steps, all in contact
     long = ObjectiveWeights(speed_hinge=True, w_hold=10.0, hold_window_s=1.62)  # 162 steps, 81 in contact
-    assert j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, held, dt)[0] == pytest.approx(base[0])
-    cost = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, long, dt)
+    def held_of(w):
+        return hold_fraction(contact, hold_window_steps(w.hold_window_s, dt))
+
+    assert j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, held, held_of(held))[0] == pytest.approx(base[0])
+    cost = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, long, held_of(long))
     assert cost[0] == pytest.approx(base[0] + 10.0 * 0.5, abs=1e-9)
-    np.testing.assert_array_equal(cost[1:], [20.0, 20.0])
-    with pytest.raises(ValueError, match="timestep_s"):
+    np.testing.assert_array_equal(cost[1:], [PENALTY, PENALTY])
+    with pytest.raises(ValueError, match="hold fraction"):
         j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, long)
     with pytest.raises(ValueError, match="hold_window_s"):
         ObjectiveWeights(hold_window_s=0.0)
@@ -301,9 +306,9 @@ def test_trajectory_wrappers():
         tendon_force=np.zeros((nbatch, nstep, 2)), diverged=diverged, final_state=np.zeros((nbatch, 1)))
     cost = throw_cost(traj, [0.0, 1.0], 2.5)
     assert cost[0] == pytest.approx(-np.pi * 0.6 + 1.0 + 50 * (1 - 3 / 3.001) - 5.0, abs=1e-9)
-    np.testing.assert_array_equal(cost[1:], [20.0, 20.0])
+    np.testing.assert_array_equal(cost[1:], [PENALTY, PENALTY])
     # grasp: half loop at T, item 2 diverged
-    np.testing.assert_allclose(grasp_cost(traj), [-np.pi + 1.0, -np.pi + 1.0, 20.0], atol=1e-9)
+    np.testing.assert_allclose(grasp_cost(traj), [-np.pi + 1.0, -np.pi + 1.0, PENALTY], atol=1e-9)
     v = release_velocity_of(traj)
     np.testing.assert_array_equal(v[0], [0.0, 3.0])
     assert np.all(np.isnan(v[1:]))

@@ -143,3 +143,22 @@ def test_min_hold_fraction_fails_released_throws_that_were_not_held(engine):
     np.testing.assert_array_equal(strict.cost, ev.cost)  # the test alone leaves the cost alone
     with pytest.raises(ValueError, match="min_hold_fraction"):
         Problem(engine, cond, box, min_hold_fraction=1.5)
+
+
+def test_every_release_costs_less_than_no_release(engine):
+    """objective.failure_penalty lies above any release's cost: a rank-based search prefers touching and
+    releasing the object in any direction to never releasing it (the no-release plateau is flat)."""
+    box = DEFAULT_BOUNDS
+    params = box.lower + np.random.default_rng(2).uniform(size=(16, box.lower.size)) * (box.upper - box.lower)
+    cond = TaskCondition.throw(*PROBE_OBJECT, direction_deg=90.0, v_min_mps=0.32)
+    traj = Problem(engine, cond, box).rollout(params)
+    worst_error = 0.0
+    for direction in (0.0, 90.0, 180.0, 270.0):
+        problem = Problem(engine, TaskCondition.throw(*PROBE_OBJECT, direction, 0.32), box)
+        ev = problem.score(traj, judge=False)
+        released = ev.release_index >= 0
+        assert 0 < released.sum() < len(params)
+        np.testing.assert_array_equal(ev.cost[~released], problem.weights.failure_penalty)
+        assert (ev.cost[released] < problem.weights.failure_penalty).all()
+        worst_error = max(worst_error, np.nanmax(ev.direction_error_deg[released]))
+    assert worst_error > 120.0  # releases far off d_des were among them

@@ -4,7 +4,8 @@ w_gap: 20.0            # 1/m, mean body-object distance A_gap
 w_dir: 50.0            # release direction term A_dir (5 deg error costs 0.19)
 w_vel: 10.0            # s/m, release speed term A_vel
 delta: 0.001           # m/s, A_dir regularizer
-failure_penalty: 20.0  # no release, or a diverged rollout
+failure_penalty: 120.0  # no release, or a diverged rollout: above the cost of any release (J_enc(t_rel-) <= w_gap x 0.46 m = 9.2,
+                        # w_dir A_dir <= 100, w_vel A_vel <= 3.2), so every release ranks above no release (README)
 wrap_either_way: true  # |A_wrap| (mirror-symmetric); false = the paper's counter-clockwise sweep
 speed_hinge: true       # A_vel = max(0, v_min - |v_rel|); false = the paper's v_min - |v_rel| (rewards speed without bound)
 direction_angle: false  # A_dir = (2/pi) * release angle error; false = the paper's 1 - cos (flat near zero)

@@ -48,6 +48,11 @@ class ObjectiveWeights:
     w_vel: s/m, weight of the speed term A_vel.
     delta: m/s, regularizer of A_dir's denominator.
     failure_penalty: cost of a diverged rollout or of a throw without release.
+        Keep it above the largest cost a release can score (J_enc(t_rel^-)
+        <= w_gap x robot length, plus 2 w_dir, w_vel v_min and w_hold):
+        below it, a release far off d_des ranks below not touching the
+        object at all, and a rank-based search drifts onto the flat
+        no-release plateau.
     wrap_either_way: score the sweep's magnitude |A_wrap| in J_enc (default),
         not its counter-clockwise value. The robot and the task are mirror
         symmetric, but the paper's signed sweep is not: an object on the
@@ -80,7 +85,7 @@ class ObjectiveWeights:
     w_dir: float = 50.0
     w_vel: float = 10.0
     delta: float = 1e-3
-    failure_penalty: float = 20.0
+    failure_penalty: float = 120.0
     wrap_either_way: bool = True
     speed_hinge: bool = False
     direction_angle: bool = False
@@ -286,7 +291,7 @@ def hold_fraction(contact, window_steps: int) -> np.ndarray:
 
 
 def j_throw(tip, body, obj, object_vel, contact, d_des, v_min, diverged=None,
-            weights: ObjectiveWeights = ObjectiveWeights(), timestep_s: float | None = None) -> np.ndarray:
+            weights: ObjectiveWeights = ObjectiveWeights(), held=None) -> np.ndarray:
     """Pick-and-throw cost, Eq. (Jthrow).
 
     J_throw = J_enc(t_rel^-) + w_dir A_dir + w_vel A_vel, plus
@@ -297,7 +302,8 @@ def j_throw(tip, body, obj, object_vel, contact, d_des, v_min, diverged=None,
         tip, obj, object_vel: (nbatch, nstep, 2); body: (nbatch, nstep, N, 2);
         contact: (nbatch, nstep) bool; d_des: (2,) or (nbatch, 2) desired
         release direction; v_min: m/s speed reference; diverged: optional (nbatch,) bool;
-        timestep_s: s between states, needed only for the hold term.
+        held: (nbatch,) :func:`hold_fraction` over ``weights.hold_window_s``,
+            needed only for the hold term (the caller knows the timestep).
     Returns:
         (nbatch,).
     """
@@ -308,10 +314,9 @@ def j_throw(tip, body, obj, object_vel, contact, d_des, v_min, diverged=None,
                 + weights.w_dir * a_dir(v, d_des, weights.delta, weights.direction_angle)
                 + weights.w_vel * a_vel(v, v_min, weights.speed_hinge))
     if weights.w_hold:
-        if timestep_s is None:
-            raise ValueError("j_throw needs timestep_s when weights.w_hold > 0 (the hold window is in seconds)")
-        cost = cost + weights.w_hold * (1.0 - hold_fraction(contact, hold_window_steps(weights.hold_window_s,
-                                                                                       timestep_s)))
+        if held is None:
+            raise ValueError("j_throw needs the hold fraction (held) when weights.w_hold > 0")
+        cost = cost + weights.w_hold * (1.0 - np.asarray(held, dtype=float))
     failed = t_minus < 0 if diverged is None else (t_minus < 0) | np.asarray(diverged, dtype=bool)
     return _failed(cost, failed, weights)
 
@@ -342,15 +347,10 @@ def grasp_cost(traj, weights: ObjectiveWeights = ObjectiveWeights()) -> np.ndarr
     return j_grasp(traj.tip, traj.body, traj.object_pos, traj.diverged, weights)
 
 
-def throw_cost(traj, d_des, v_min, weights: ObjectiveWeights = ObjectiveWeights()) -> np.ndarray:
-    """:func:`j_throw` of a :class:`~spirob_olr.sim.engine.Trajectory`, (nbatch,)."""
+def throw_cost(traj, d_des, v_min, weights: ObjectiveWeights = ObjectiveWeights(), held=None) -> np.ndarray:
+    """:func:`j_throw` of a :class:`~spirob_olr.sim.engine.Trajectory`, (nbatch,); ``held`` as there."""
     return j_throw(traj.tip, traj.body, traj.object_pos, traj.object_vel, traj.contact,
-                   d_des, v_min, traj.diverged, weights, timestep_of(traj))
-
-
-def timestep_of(traj) -> float:
-    """Seconds between the states of a Trajectory (its ``times`` axis)."""
-    return float(traj.times[1] - traj.times[0])
+                   d_des, v_min, traj.diverged, weights, held)
 
 
 def release_velocity_of(traj) -> np.ndarray:

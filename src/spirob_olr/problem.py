@@ -143,7 +143,7 @@ class Problem:
             if self.min_hold_fraction > 0:
                 success &= held >= self.min_hold_fraction
             return Evaluation(
-                cost=throw_cost(traj, d_des, v_min, self.weights),
+                cost=throw_cost(traj, d_des, v_min, self.weights, held),
                 success=success,
                 diverged=traj.diverged.copy(),
                 release_speed_mps=np.linalg.norm(v, axis=-1),
