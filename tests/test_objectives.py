@@ -285,7 +285,8 @@ def test_hold_term_charges_the_unheld_share_of_the_window():
     def held_of(w):
         return hold_fraction(contact, hold_window_steps(w.hold_window_s, dt))
 
-    assert j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, held, held_of(held))[0] == pytest.approx(base[0])
+    cost = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, held, held_of(held))
+    assert cost[0] == pytest.approx(base[0])
     cost = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, long, held_of(long))
     assert cost[0] == pytest.approx(base[0] + 10.0 * 0.5, abs=1e-9)
     np.testing.assert_array_equal(cost[1:], [PENALTY, PENALTY])
