@@ -37,6 +37,11 @@ def smooth_left_curl_p():
     return p
 
 
+def uniform_params(box, n, seed):
+    """(n, 24) parameter vectors drawn uniformly from the search box ``box``."""
+    return box.lower + np.random.default_rng(seed).uniform(size=(n, box.lower.size)) * (box.upper - box.lower)
+
+
 def test_grasp_problem_scores_a_curl_better_than_a_straight_body(engine):
     problem = Problem(engine, TaskCondition.grasp(*PROBE_OBJECT), DEFAULT_BOUNDS)
     params = np.stack([neutral_p(), smooth_left_curl_p()])
@@ -129,7 +134,7 @@ def test_min_hold_fraction_fails_released_throws_that_were_not_held(engine):
     """success.min_hold_fraction: a throw succeeds only if the object was carried before its release."""
     cond = TaskCondition.throw(*PROBE_OBJECT, direction_deg=90.0, v_min_mps=0.0)
     box = DEFAULT_BOUNDS
-    params = box.lower + np.random.default_rng(1).uniform(size=(16, box.lower.size)) * (box.upper - box.lower)
+    params = uniform_params(box, 16, seed=1)
     loose = Problem(engine, cond, box, max_direction_error_deg=180.0)  # every release passes
     ev = loose.evaluate(params)
     released = ev.release_index >= 0
@@ -149,7 +154,7 @@ def test_every_release_costs_less_than_no_release(engine):
     """objective.failure_penalty lies above any release's cost: a rank-based search prefers touching and
     releasing the object in any direction to never releasing it (the no-release plateau is flat)."""
     box = DEFAULT_BOUNDS
-    params = box.lower + np.random.default_rng(2).uniform(size=(16, box.lower.size)) * (box.upper - box.lower)
+    params = uniform_params(box, 16, seed=2)
     cond = TaskCondition.throw(*PROBE_OBJECT, direction_deg=90.0, v_min_mps=0.32)
     traj = Problem(engine, cond, box).rollout(params)
     worst_error = 0.0
