@@ -43,12 +43,12 @@ objective:
   w_wrap: 1.0
   w_gap: 20.0
   w_dir: 50.0
-  w_vel: 10.0
+  w_vel: 150.0
   delta: 0.001
-  failure_penalty: 120.0
+  failure_penalty: 200.0
   wrap_either_way: true
   speed_hinge: true
-  direction_angle: false
+  direction_angle: true
   w_hold: 0.0
   hold_window_s: 0.1
 success:

@@ -51,7 +51,7 @@ def ring(centre, radius, n=12):
 # --- weights ---------------------------------------------------------------------
 
 def test_weights_defaults_and_from_dict():
-    assert (W.w_wrap, W.w_gap, W.w_dir, W.w_vel, W.delta, W.failure_penalty) == (1.0, 20.0, 50.0, 10.0, 1e-3, 120.0)
+    assert (W.w_wrap, W.w_gap, W.w_dir, W.w_vel, W.delta, W.failure_penalty) == (1.0, 20.0, 50.0, 150.0, 1e-3, 200.0)
     w = ObjectiveWeights.from_dict({"w_gap": 3, "failure_penalty": 50.0})
     assert (w.w_gap, w.failure_penalty, w.w_wrap) == (3.0, 50.0, 1.0)
     with pytest.raises(ValueError, match="w_gapp"):
@@ -203,7 +203,7 @@ def test_j_throw_hand_value_and_failures():
     tip, body, obj, vel, contact, diverged = throw_scene()
     cost = j_throw(tip, body, obj, vel, contact, d_des=[0.0, 1.0], v_min=2.5, diverged=diverged)
     # J_enc(t^- = 120): sweep pi * 120/200, gap 0.05; aligned 3 m/s vs v_min 2.5
-    expected = -np.pi * 0.6 + 20 * 0.05 + 50 * (1 - 3 / (3 + 1e-3)) + 10 * (2.5 - 3.0)
+    expected = -np.pi * 0.6 + 20 * 0.05 + 50 * (1 - 3 / (3 + 1e-3)) + 150 * (2.5 - 3.0)
     assert cost[0] == pytest.approx(expected, abs=1e-9)
     np.testing.assert_array_equal(cost[1:], [PENALTY, PENALTY])
 
@@ -218,9 +218,9 @@ def test_speed_hinge_charges_only_a_shortfall():
     tip, body, obj, vel, contact, diverged = throw_scene()
     paper = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged)
     hinged = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, ObjectiveWeights(speed_hinge=True))
-    assert hinged[0] == pytest.approx(paper[0] + 10 * 0.5, abs=1e-9)
+    assert hinged[0] == pytest.approx(paper[0] + 150 * 0.5, abs=1e-9)
     slow = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 3.5, diverged, ObjectiveWeights(speed_hinge=True))
-    assert slow[0] == pytest.approx(hinged[0] + 10 * 0.5, abs=1e-9)  # a 0.5 m/s shortfall is charged
+    assert slow[0] == pytest.approx(hinged[0] + 150 * 0.5, abs=1e-9)  # a 0.5 m/s shortfall is charged
     np.testing.assert_array_equal(hinged[1:], [PENALTY, PENALTY])
 
 
@@ -306,7 +306,7 @@ def test_trajectory_wrappers():
         object_pos=obj, object_vel=vel, unit_contact=unit_contact, joint_angle=np.zeros((nbatch, nstep, 4)),
         tendon_force=np.zeros((nbatch, nstep, 2)), diverged=diverged, final_state=np.zeros((nbatch, 1)))
     cost = throw_cost(traj, [0.0, 1.0], 2.5)
-    assert cost[0] == pytest.approx(-np.pi * 0.6 + 1.0 + 50 * (1 - 3 / 3.001) - 5.0, abs=1e-9)
+    assert cost[0] == pytest.approx(-np.pi * 0.6 + 1.0 + 50 * (1 - 3 / 3.001) + 150 * (2.5 - 3.0), abs=1e-9)
     np.testing.assert_array_equal(cost[1:], [PENALTY, PENALTY])
     # grasp: half loop at T, item 2 diverged
     np.testing.assert_allclose(grasp_cost(traj), [-np.pi + 1.0, -np.pi + 1.0, PENALTY], atol=1e-9)

@@ -1,13 +1,13 @@
 # Outcome-cost weights, fixed across experiments (our values; the paper gives none).
 w_wrap: 1.0            # 1/rad, tip sweep A_wrap
 w_gap: 20.0            # 1/m, mean body-object distance A_gap
-w_dir: 50.0            # release direction term A_dir (5 deg error costs 0.19)
-w_vel: 10.0            # s/m, release speed term A_vel
+w_dir: 50.0            # release direction term A_dir (a 5 deg error costs 2.8; 0.19 with the paper's 1 - cos)
+w_vel: 150.0           # s/m, release speed term A_vel (0.02 m/s short of v_min costs 3, about 5 deg of A_dir)
 delta: 0.001           # m/s, A_dir regularizer
-failure_penalty: 120.0  # no release, or a diverged rollout: above the cost of any release (J_enc(t_rel-) <= w_gap x 0.46 m = 9.2,
-                        # w_dir A_dir <= 100, w_vel A_vel <= 3.2), so every release ranks above no release (README)
+failure_penalty: 200.0  # no release, or a diverged rollout: above the cost of any release (J_enc(t_rel-) <= w_gap x 0.46 m = 9.2,
+                        # w_dir A_dir <= 100, w_vel A_vel <= 150 x 0.32 = 48), so every release ranks above no release (README)
 wrap_either_way: true  # |A_wrap| (mirror-symmetric); false = the paper's counter-clockwise sweep
 speed_hinge: true       # A_vel = max(0, v_min - |v_rel|); false = the paper's v_min - |v_rel| (rewards speed without bound)
-direction_angle: false  # A_dir = (2/pi) * release angle error; false = the paper's 1 - cos (flat near zero)
+direction_angle: true   # A_dir = (2/pi) * release angle error; false = the paper's 1 - cos (flat near zero)
 w_hold: 0.0             # J_throw hold term w_hold * (1 - hold fraction); 0 = the paper's J_throw
 hold_window_s: 0.1      # s before release over which the hold fraction is measured

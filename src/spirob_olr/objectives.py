@@ -83,9 +83,9 @@ class ObjectiveWeights:
     w_wrap: float = 1.0
     w_gap: float = 20.0
     w_dir: float = 50.0
-    w_vel: float = 10.0
+    w_vel: float = 150.0
     delta: float = 1e-3
-    failure_penalty: float = 120.0
+    failure_penalty: float = 200.0
     wrap_either_way: bool = True
     speed_hinge: bool = False
     direction_angle: bool = False
