@@ -92,7 +92,7 @@ def main() -> None:
             cfg["profile"]["name"], {n: cfg["settings"][n] for n in throws}, conditions,
             per_setting("experts", throws), warmstart, with_medians(per_setting("refine", throws)),
             {"refine": per_setting("refine", throws, timing), "warmstart": train_timing}, budgets, verify,
-            cfg["objective"]["speed_hinge"])
+            cfg["objective"]["speed_hinge"], cfg["objective"]["direction_angle"])
         texts["throw"] += figures_section("throw", paths, throws)
     def summary(recs):
         return {**refine_summary(recs), **timing_summary(recs)}

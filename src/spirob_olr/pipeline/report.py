@@ -152,18 +152,26 @@ _HINGE_TEXT = (
     "3-8 m/s releases (the paper's hardware: 0.56-0.96 m/s), timestep-sensitive flings and direction errors "
     "far above 5 deg. The hinge charges only a shortfall below v_min, which is what the success test asks for; "
     "`objective.speed_hinge=false` restores the paper's term.")
+_ANGLE_TEXT = (
+    " Our direction term scores the error by its angle, A_dir = (1 - s) + s 2 theta / pi "
+    "(`objective.direction_angle: true`), not the paper's (1 - s) + s (1 - cos theta): 1 - cos is flat near "
+    "zero, so the few degrees that decide the success test weighed almost nothing beside the enclosure term, "
+    "and the lowest-cost release an expert keeps was often a near miss; `objective.direction_angle=false` "
+    "restores the paper's term.")
 
 
 def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], conditions: Mapping[str, Any],
                  experts: Mapping[str, Mapping[str, Any]], warmstart: Mapping[str, Any],
                  refine: Mapping[str, Mapping[str, Any]], timing: Mapping[str, Any],
-                 budgets: Mapping[str, int], verify_divisor: int, speed_hinge: bool = False) -> str:
+                 budgets: Mapping[str, int], verify_divisor: int, speed_hinge: bool = False,
+                 direction_angle: bool = False) -> str:
     """The pick-and-throw report: Table II(b)-(d) CMA-ES rows per throw setting.
 
     settings: name -> {"direction_deg", "v_min_mps"} of the throw settings run;
     experts, refine: name -> that setting's metrics; timing: {"refine": name ->
     timing, "warmstart": ...}; budgets: {"expert": ..., "refine": ...};
-    verify_divisor: success.verify_timestep_divisor; speed_hinge: objective.speed_hinge.
+    verify_divisor: success.verify_timestep_divisor; speed_hinge, direction_angle: the
+    objective's switches of the same names.
     """
     train_time = timing.get("warmstart", {}).get("train_time_s")
     lines = [
@@ -219,6 +227,7 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
         "",
         "The paper's robot, cable model, timestep, cost weights and budgets are not fully specified; ours are "
         "stated in `conf/`. " + (_HINGE_TEXT if speed_hinge else _PAPER_SPEED_TEXT)
+        + (_ANGLE_TEXT if direction_angle else "")
         + f" Every success must also pass at the timestep / {verify_divisor}. " + ("" if profile == "paper" else
                                  f"This is the `{profile}` profile: few training and test conditions per "
                                  "direction, so each rate has a wide confidence interval."),
