@@ -48,6 +48,7 @@ objective:
   failure_penalty: 200.0
   wrap_either_way: true
   speed_hinge: true
+  speed_margin: 0.0
   direction_angle: true
   w_hold: 0.0
   hold_window_s: 0.1
@@ -102,6 +103,7 @@ optimizer:
   popsize: 16
   stall_generations: 15
   restart_kick: 0.0
+  restart_popsize_factor: 2.0
   budget: 1500
   stop_on_success: true
 model:

@@ -224,6 +224,21 @@ def test_speed_hinge_charges_only_a_shortfall():
     np.testing.assert_array_equal(hinged[1:], [PENALTY, PENALTY])
 
 
+def test_speed_margin_charges_up_to_the_raised_reference():
+    """With a margin the hinge charges releases just above v_min; the paper's term only shifts."""
+    d = np.array([0.0, 1.0])
+    v = np.array([1.5 * d, 1.6 * d, 2.0 * d])  # at v_min = 1.5, 1/15 over it, and past 1.2 v_min = 1.8
+    np.testing.assert_allclose(a_vel(v, 1.5, hinge=True, margin=0.2), [0.3, 0.2, 0.0], atol=1e-12)
+    np.testing.assert_allclose(a_vel(v, 1.5, margin=0.2) - a_vel(v, 1.5), 0.3, atol=1e-12)
+    tip, body, obj, vel, contact, diverged = throw_scene()  # released at 3 m/s
+    w = ObjectiveWeights(speed_hinge=True, speed_margin=0.25)
+    at_edge = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, w)  # reference 3.125 m/s
+    plain = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, ObjectiveWeights(speed_hinge=True))
+    assert at_edge[0] == pytest.approx(plain[0] + 150 * 0.125, abs=1e-9)
+    with pytest.raises(ValueError, match="speed_margin"):
+        ObjectiveWeights(speed_margin=-0.1)
+
+
 def test_direction_angle_is_linear_near_zero_and_agrees_at_0_90_180():
     """The angle form equals the paper's term at 0, 90 and 180 deg but charges small errors linearly."""
     d = np.array([0.0, 1.0])

@@ -80,6 +80,24 @@ def test_restart_kick_restarts_from_the_best_point_so_far(monkeypatch):
         CMAESConfig(restart_kick=1.5)
 
 
+def test_restart_popsize_factor_grows_the_population_each_restart(monkeypatch):
+    """IPOP: factor 2 doubles the population at every restart; the budget stays exact."""
+    popsizes = []
+
+    class Recording(cma.CMAEvolutionStrategy):
+        def __init__(self, x0, sigma0, opts):
+            popsizes.append(opts["popsize"])
+            super().__init__(x0, sigma0, opts)
+
+    monkeypatch.setattr(cma, "CMAEvolutionStrategy", Recording)
+    config = CMAESConfig(sigma0=0.1, popsize=4, stall_generations=1, restart_popsize_factor=2.0)
+    res = refine_cmaes(FunctionProblem(sphere, BOX), np.zeros(D), 400, seed=0, config=config)
+    assert res.evaluations == 400 and len(popsizes) >= 3
+    assert popsizes == [4 * 2**k for k in range(len(popsizes))]
+    with pytest.raises(ValueError, match="restart_popsize_factor"):
+        CMAESConfig(restart_popsize_factor=0.5)
+
+
 def test_bad_budget_and_settings_are_named():
     with pytest.raises(ValueError, match="budget"):
         refine_cmaes(FunctionProblem(sphere, BOX), np.zeros(D), budget=0, seed=0)

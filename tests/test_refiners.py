@@ -158,7 +158,8 @@ def test_bad_options_and_scale_are_named():
 
 
 def test_method_options_list_each_methods_knobs():
-    assert method_options("cmaes") == {"popsize": False, "stall_generations": False, "restart_kick": False}
+    assert method_options("cmaes") == {"popsize": False, "stall_generations": False, "restart_kick": False,
+                                       "restart_popsize_factor": False}
     assert method_options("nelder_mead") == {}
     assert method_options("ws_cmaes")["source_x"] is True
     assert {"popsize", "max_train", "n_candidates"} <= set(method_options("turbo"))

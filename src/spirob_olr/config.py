@@ -54,7 +54,7 @@ def cmaes_from_cfg(cfg: Mapping[str, Any]) -> CMAESConfig:
     if opt.get("name") != "cmaes":
         raise DesignError(f"optimizer.name must be 'cmaes' here, got {opt.get('name')!r}")
     return CMAESConfig(sigma0=opt["sigma0"], popsize=opt["popsize"], stall_generations=opt["stall_generations"],
-                       restart_kick=opt["restart_kick"])
+                       restart_kick=opt["restart_kick"], restart_popsize_factor=opt["restart_popsize_factor"])
 
 
 def condition_from_cfg(cfg: Mapping[str, Any], x_m: float, z_m: float) -> TaskCondition:

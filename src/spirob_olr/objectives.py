@@ -49,7 +49,8 @@ class ObjectiveWeights:
     delta: m/s, regularizer of A_dir's denominator.
     failure_penalty: cost of a diverged rollout or of a throw without release.
         Keep it above the largest cost a release can score (J_enc(t_rel^-)
-        <= w_gap x robot length, plus 2 w_dir, w_vel v_min and w_hold):
+        <= w_gap x robot length, plus 2 w_dir, w_vel (1 + speed_margin) v_min
+        and w_hold):
         below it, a release far off d_des ranks below not touching the
         object at all, and a rank-based search drifts onto the flat
         no-release plateau.
@@ -62,6 +63,13 @@ class ObjectiveWeights:
         the paper's v_min - |v_rel|. The paper's term keeps paying for speed
         without bound, so with any w_vel > 0 the optimum trades release
         direction for more speed (see :func:`a_vel`). False is the paper's term.
+    speed_margin: dimensionless; the speed term's reference is
+        (1 + speed_margin) v_min instead of v_min. The success test still asks
+        for |v_rel| >= v_min. With the hinge, a search stops being charged at
+        its reference, so with no margin it parks releases right at v_min,
+        where the test's re-check at a finer timestep fails about half the
+        time; a margin keeps them clear of the edge. For the paper's linear
+        term it only shifts every cost by a constant. 0 is the paper's term.
     direction_angle: score the direction error by its angle theta (2 theta / pi)
         instead of the paper's 1 - cos theta (see :func:`a_dir`). Both are 0
         when aligned, 1 at 90 deg and 2 opposite, but 1 - cos theta is flat
@@ -88,6 +96,7 @@ class ObjectiveWeights:
     failure_penalty: float = 200.0
     wrap_either_way: bool = True
     speed_hinge: bool = False
+    speed_margin: float = 0.0
     direction_angle: bool = False
     w_hold: float = 0.0
     hold_window_s: float = 0.1
@@ -250,16 +259,17 @@ def a_dir(v_rel, d_des, delta: float = ObjectiveWeights.delta, angle: bool = Fal
     return 1.0 - np.sum(v * _unit(d_des), axis=-1) / (speed + delta)
 
 
-def a_vel(v_rel, v_min, hinge: bool = False) -> np.ndarray:
-    """Speed term A_vel = v_min - |v_rel|, Eq. (Avel); with ``hinge`` max(0, v_min - |v_rel|).
+def a_vel(v_rel, v_min, hinge: bool = False, margin: float = 0.0) -> np.ndarray:
+    """Speed term A_vel = v_ref - |v_rel|, Eq. (Avel) with v_ref = v_min; with ``hinge`` max(0, v_ref - |v_rel|).
 
     The paper's term is linear: every extra m/s above v_min lowers the cost
     by w_vel, so a faster release always wins over a better-aimed one. The
-    hinge charges only a shortfall below v_min, which is what the success
-    test asks for (|v_rel| >= v_min).
+    hinge charges only a shortfall, which is what the success test asks for
+    (|v_rel| >= v_min). ``margin`` raises the reference to
+    v_ref = (1 + margin) v_min (see ObjectiveWeights.speed_margin).
     v_rel (nbatch, 2), v_min m/s -> (nbatch,) m/s.
     """
-    shortfall = v_min - np.linalg.norm(np.asarray(v_rel, dtype=float), axis=-1)
+    shortfall = (1.0 + margin) * v_min - np.linalg.norm(np.asarray(v_rel, dtype=float), axis=-1)
     return np.maximum(shortfall, 0.0) if hinge else shortfall
 
 
@@ -312,7 +322,7 @@ def j_throw(tip, body, obj, object_vel, contact, d_des, v_min, diverged=None,
         v = v_rel(object_vel, t_plus)
         cost = (j_enc(tip, body, obj, weights, upto=np.maximum(t_minus, 0))
                 + weights.w_dir * a_dir(v, d_des, weights.delta, weights.direction_angle)
-                + weights.w_vel * a_vel(v, v_min, weights.speed_hinge))
+                + weights.w_vel * a_vel(v, v_min, weights.speed_hinge, weights.speed_margin))
     if weights.w_hold:
         if held is None:
             raise ValueError("j_throw needs the hold fraction (held) when weights.w_hold > 0")

@@ -24,12 +24,16 @@ class CMAESConfig:
     restart_kick: where a restart starts. 0 restarts from x0; > 0 from the
     best point so far plus a Gaussian kick of this standard deviation per
     coordinate of the unit box (an iterated local search: it keeps what the
-    earlier runs found instead of searching x0's basin again)."""
+    earlier runs found instead of searching x0's basin again);
+    restart_popsize_factor: each restart multiplies the population by this
+    factor (1 keeps it; 2 is IPOP-CMA-ES, Auger & Hansen 2005, pycma's own
+    restart default: a larger population smooths a rugged landscape)."""
 
     sigma0: float = 0.15
     popsize: int = 16
     stall_generations: int = 0
     restart_kick: float = 0.0
+    restart_popsize_factor: float = 1.0
 
     def __post_init__(self) -> None:
         if not 0 < self.sigma0 <= 1:
@@ -40,6 +44,9 @@ class CMAESConfig:
             raise ValueError(f"optimizer.stall_generations must be an integer >= 0, got {self.stall_generations}")
         if not 0 <= self.restart_kick <= 1:
             raise ValueError(f"optimizer.restart_kick must lie in [0, 1], got {self.restart_kick}")
+        if not (np.isfinite(self.restart_popsize_factor) and self.restart_popsize_factor >= 1):
+            raise ValueError(f"optimizer.restart_popsize_factor must be finite and >= 1, "
+                             f"got {self.restart_popsize_factor}")
 
 
 def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, config: CMAESConfig = CMAESConfig(),
@@ -67,7 +74,7 @@ def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, confi
                 kick = np.random.default_rng([int(seed), restart]).normal(0.0, config.restart_kick, z0.shape)
                 start = np.clip(objective.to_unit(objective.best_x) + kick, 0.0, 1.0)
             es = cma.CMAEvolutionStrategy(start, config.sigma0, {
-                "popsize": int(config.popsize), "bounds": [0.0, 1.0], "seed": int(seed) + 1 + 7919 * restart,
+                "popsize": int(round(config.popsize * config.restart_popsize_factor ** restart)), "bounds": [0.0, 1.0], "seed": int(seed) + 1 + 7919 * restart,
                 "verbose": -9, "maxfevals": np.inf, "tolfun": 0.0, "tolfunhist": 0.0,
                 "tolflatfitness": 10**9, "tolstagnation": 10**9, "tolx": 1e-9,
             })

@@ -27,7 +27,7 @@ method's own step knob; the budget is spent in each method's own batches:
 Method options (keyword arguments of :func:`refine` beyond the common ones):
 
 - cmaes: ``popsize`` (16), ``stall_generations`` (0 = never restart on a stall), ``restart_kick``
-  (0 = restart from x0; see :class:`~spirob_olr.optim.cmaes.CMAESConfig`)
+  (0 = restart from x0), ``restart_popsize_factor`` (1; 2 = IPOP); see :class:`~spirob_olr.optim.cmaes.CMAESConfig`
 - de: ``popsize`` (16)
 - nelder_mead: none (``seed`` is unused: the method is deterministic)
 - spsa: ``alpha`` (0.602), ``gamma`` (0.101): Spall's gain exponents
@@ -56,8 +56,9 @@ COMMON = ("problem", "x0", "budget", "seed", "scale", "stop_on_success", "judge_
 
 
 def _cmaes(problem, x0, budget, seed, scale, stop_on_success, judge_every, desc, *, popsize: int = 16,
-           stall_generations: int = 0, restart_kick: float = 0.0) -> RefineResult:
-    config = CMAESConfig(sigma0=scale, popsize=popsize, stall_generations=stall_generations, restart_kick=restart_kick)
+           stall_generations: int = 0, restart_kick: float = 0.0, restart_popsize_factor: float = 1.0) -> RefineResult:
+    config = CMAESConfig(sigma0=scale, popsize=popsize, stall_generations=stall_generations, restart_kick=restart_kick,
+                         restart_popsize_factor=restart_popsize_factor)
     return refine_cmaes(problem, x0, budget, seed, config=config, stop_on_success=stop_on_success,
                         desc=desc or "CMA-ES", judge_every=judge_every)
 
