@@ -73,8 +73,9 @@ def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, confi
             if restart and config.restart_kick:
                 kick = np.random.default_rng([int(seed), restart]).normal(0.0, config.restart_kick, z0.shape)
                 start = np.clip(objective.to_unit(objective.best_x) + kick, 0.0, 1.0)
+            popsize = int(round(config.popsize * config.restart_popsize_factor ** restart))
             es = cma.CMAEvolutionStrategy(start, config.sigma0, {
-                "popsize": int(round(config.popsize * config.restart_popsize_factor ** restart)), "bounds": [0.0, 1.0], "seed": int(seed) + 1 + 7919 * restart,
+                "popsize": popsize, "bounds": [0.0, 1.0], "seed": int(seed) + 1 + 7919 * restart,
                 "verbose": -9, "maxfevals": np.inf, "tolfun": 0.0, "tolfunhist": 0.0,
                 "tolflatfitness": 10**9, "tolstagnation": 10**9, "tolx": 1e-9,
             })
