@@ -5,7 +5,7 @@ w_dir: 50.0            # release direction term A_dir (a 5 deg error costs 2.8; 
 w_vel: 150.0           # s/m, release speed term A_vel (0.02 m/s short of v_min costs 3, about 5 deg of A_dir)
 delta: 0.001           # m/s, A_dir regularizer
 failure_penalty: 200.0  # no release, or a diverged rollout: above the cost of any release (J_enc(t_rel-) <= w_gap x 0.46 m = 9.2,
-                        # w_dir A_dir <= 100, w_vel A_vel <= 150 x 0.32 = 48), so every release ranks above no release (README)
+                        # w_dir A_dir <= 100, w_vel A_vel <= 150 x 0.32 = 48, x (1 + speed_margin)), so every release ranks above no release (README)
 wrap_either_way: true  # |A_wrap| (mirror-symmetric); false = the paper's counter-clockwise sweep
 speed_hinge: true       # A_vel = max(0, v_min - |v_rel|); false = the paper's v_min - |v_rel| (rewards speed without bound)
 speed_margin: 0.0       # A_vel's reference is (1 + speed_margin) v_min; the success test still asks for v_min
