@@ -15,11 +15,11 @@ from close to the base fail far more often (README, "Solving one condition").
     python benchmarks/solve_rate.py [--grasps 10] [--throws 5] [--out results.json] [overrides...]
 
 Overrides are Hydra-style config values, e.g. constant-population restarts
-optimizer.restart_popsize_factor=1 (the default 2 is IPOP), the throw-search
-switches (README, "Costs and success tests"): optimizer.restart_kick=0.25
-success.verify_worst_cost=true objective.speed_margin=0.1, the paper's direction term
-objective.direction_angle=false, or the hold
-requirement objective.w_hold=10 success.min_hold_fraction=0.8. Each throw row
+optimizer.restart_popsize_factor=1 (the default 2 is IPOP); the throw-search
+switches (README, "Costs and success tests") optimizer.restart_kick=0.25,
+success.verify_worst_cost=true and objective.speed_margin=0.1; the paper's
+direction term objective.direction_angle=false; or the hold requirement
+objective.w_hold=10 success.min_hold_fraction=0.8. Each throw row
 also prints the kept release's hold fraction ("held": the share of the
 objective.hold_window_s before release in contact; about 1 carried, well
 below 1 a strike).
