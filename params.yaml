@@ -26,7 +26,7 @@ object:
   contact_friction: 0.7
   linear_damping_ns_per_m: 0.01
 sim:
-  timestep_s: 0.002
+  timestep_s: 0.001
   integrator: implicitfast
   solver: Newton
   cone: elliptic

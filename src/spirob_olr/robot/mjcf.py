@@ -77,7 +77,13 @@ class SimOptions:
     slack at u = 0 as a fraction of the stroke; contact_timeconst_s and
     limit_timeconst_s: time constants of the soft contact and joint-limit
     constraints (MuJoCo solref, damping ratio 1); the rest are MuJoCo option
-    names (see MuJoCo's XML reference)."""
+    names (see MuJoCo's XML reference).
+
+    The 2 ms default here is the fast step the unit tests use. The project's
+    config (``conf/sim/default.yaml``, what the pipeline, the CLI and the
+    benchmarks run) sets 1 ms: at 2 ms a throw's release is not converged
+    and the search learns to exploit its errors (README, "Solving one
+    condition")."""
 
     timestep_s: float = 0.002
     integrator: str = "implicitfast"
