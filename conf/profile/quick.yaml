@@ -1,4 +1,4 @@
-# The newcomer's default: small but meaningful (about 70 min on 2 cores at 2 ms; roughly 2.5 h at the 1 ms default, estimated).
+# The newcomer's default: small but meaningful (about 70 min on 2 cores at 2 ms; 2.5-3 h at the 1 ms default, estimated).
 name: quick
 settings: [grasp, throw135, throw45, throw90]
 grasp:
