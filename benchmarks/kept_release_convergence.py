@@ -27,13 +27,9 @@ import numpy as np
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import cmaes_from_cfg, problem_from_cfg, scene_from_cfg
-from spirob_olr.objectives import release_velocity_of
+from spirob_olr.objectives import release_direction_error_deg, release_velocity_of
 from spirob_olr.pipeline.solve import solve_condition
 from spirob_olr.sim import RolloutEngine
-
-
-def direction_deg(v: np.ndarray) -> np.ndarray:
-    return np.degrees(np.arctan2(v[:, 1], v[:, 0]))
 
 
 def main() -> None:
@@ -62,8 +58,9 @@ def main() -> None:
         base = problem.rollout(kept)
         print("  timestep ms  direction error deg  speed m/s  path leaves the search's by 5 mm at s")
         for div in (1, 2, 4, 8):
-            fine = dataclasses.replace(problem, engine=engine.finer(div), verify_timestep_divisor=1)
-            ev, traj = fine.evaluate(kept, judge=False), fine.rollout(kept)
+            fine = dataclasses.replace(problem, engine=engine.finer(div))
+            traj = fine.rollout(kept)
+            ev = fine.score(traj, judge=False)
             gap = np.linalg.norm(traj.object_pos[0, ::div][: base.object_pos.shape[1]] - base.object_pos[0], axis=1)
             leave = base.times[np.argmax(gap > 0.005)] if (gap > 0.005).any() else float("nan")
             print(f"  {dt / div * 1e3:11.3f}  {ev.direction_error_deg[0]:19.1f}  {ev.release_speed_mps[0]:9.2f}  "
@@ -75,8 +72,8 @@ def main() -> None:
         coarse, fine = problem.rollout(params), dataclasses.replace(problem, engine=engine.finer(4)).rollout(params)
         end_mm = 1e3 * np.linalg.norm(coarse.object_pos[:, -1] - fine.object_pos[:, -1], axis=1)
         v1, v4 = release_velocity_of(coarse), release_velocity_of(fine)
-        ok = np.isfinite(v1).all(1) & np.isfinite(v4).all(1)
-        ddir = np.abs((direction_deg(v1[ok]) - direction_deg(v4[ok]) + 180.0) % 360.0 - 180.0)
+        ok = (np.linalg.norm(v1, axis=1) > 0) & (np.linalg.norm(v4, axis=1) > 0)  # False for NaN (no release)
+        ddir = release_direction_error_deg(v1[ok], v4[ok])  # angle between the two release velocities
         print(f"  {args.samples} candidates around it, {dt * 1e3:.2f} vs {dt * 250:.3f} ms: end position differs "
               f"by a median of {np.median(end_mm):.1f} mm ({np.mean(end_mm > 10):.0%} above 10 mm); release "
               f"direction by {np.median(ddir):.1f} deg ({ok.sum()} releases)")

@@ -19,7 +19,7 @@ import numpy as np
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import bounds_from_cfg, problem_from_cfg, scene_from_cfg
-from spirob_olr.objectives import release_velocity_of
+from spirob_olr.objectives import release_direction_error_deg, release_velocity_of
 from spirob_olr.sim import RolloutEngine
 
 CONDITIONS = [TaskCondition.throw(0.10, 0.20, 90.0, 0.24), TaskCondition.throw(-0.10, 0.10, 45.0, 0.32)]
@@ -30,10 +30,6 @@ def release_velocities(cfg, timestep_s: float, params: np.ndarray) -> list[np.nd
     scene = dataclasses.replace(scene, sim=dataclasses.replace(scene.sim, timestep_s=timestep_s))
     engine = RolloutEngine(scene, nthread=cfg["parallel"]["nthread"])
     return [release_velocity_of(problem_from_cfg(cfg, engine, c).rollout(params)) for c in CONDITIONS]
-
-
-def direction_deg(v: np.ndarray) -> np.ndarray:
-    return np.degrees(np.arctan2(v[:, 1], v[:, 0]))
 
 
 def main() -> None:
@@ -49,8 +45,8 @@ def main() -> None:
     for dt in args.timesteps:
         coarse, fine = release_velocities(cfg, dt, params), release_velocities(cfg, dt / 4, params)
         for cond, v1, v2 in zip(CONDITIONS, coarse, fine):
-            ok = np.isfinite(v1).all(1) & np.isfinite(v2).all(1) & (np.linalg.norm(v1, axis=1) > 0.1)
-            diff = np.abs((direction_deg(v1[ok]) - direction_deg(v2[ok]) + 180.0) % 360.0 - 180.0)
+            ok = (np.linalg.norm(v1, axis=1) > 0.1) & (np.linalg.norm(v2, axis=1) > 0)  # False for NaN
+            diff = release_direction_error_deg(v1[ok], v2[ok])  # angle between the two release velocities
             print(f"dt {dt * 1e3:.2f} ms vs {dt * 250:.3f} ms, throw {cond.direction_deg:.0f} deg at "
                   f"({cond.object_x_m:+.2f}, {cond.object_z_m:+.2f}): {ok.sum()} releases, median direction "
                   f"difference {np.median(diff):.1f} deg, within 5 deg {np.mean(diff < 5):.2f}")
