@@ -130,3 +130,32 @@ def test_training_without_a_run_id_opens_its_own_run(tmp_path, store):
     assert run.info.status == "FINISHED" and run.data.params["model.max_epochs"] == "2"
     assert "val_mae_rho" in run.data.metrics and run.data.metrics["n_train"] == 17
     assert not list((tmp_path / "work").rglob("*.ckpt"))
+
+
+@pytest.mark.parametrize("stop", [KeyboardInterrupt, lambda: SystemExit(143)])
+def test_stopped_stage_ends_killed_with_its_open_nested_run(store, stop):
+    uri, _ = store
+    with pytest.raises((KeyboardInterrupt, SystemExit)), tracking.start_stage_run("stopped", {}) as run:
+        with tracking.nested_run("cond-1", {"xi": [0.1, 0.2]}) as child:
+            raise stop()
+    client = MlflowClient(uri)
+    assert client.get_run(run.info.run_id).info.status == "KILLED"
+    got = client.get_run(child.info.run_id)
+    assert got.info.status == "KILLED" and got.data.params == {"xi": "[0.1, 0.2]"}
+    assert got.data.tags["mlflow.parentRunId"] == run.info.run_id
+    import mlflow
+    assert mlflow.active_run() is None
+
+
+def test_git_commit_names_head_and_whether_tracked_files_changed(tmp_path):
+    assert tracking.git_commit(tmp_path) == {"git_commit": "unknown", "git_dirty": "unknown"}
+    import subprocess
+    git = ["git", "-C", str(tmp_path), "-c", "user.name=t", "-c", "user.email=t@t"]
+    subprocess.run([*git, "init", "-q"], check=True)
+    (tmp_path / "a.txt").write_text("1")
+    subprocess.run([*git, "add", "a.txt"], check=True)
+    subprocess.run([*git, "commit", "-qm", "a"], check=True)
+    head = subprocess.run([*git, "rev-parse", "HEAD"], capture_output=True, text=True, check=True).stdout.strip()
+    assert tracking.git_commit(tmp_path) == {"git_commit": head, "git_dirty": "false"}
+    (tmp_path / "a.txt").write_text("2")
+    assert tracking.git_commit(tmp_path)["git_dirty"] == "true"

@@ -14,6 +14,7 @@ os.environ.update(_TELEMETRY_OFF)
 
 import contextlib  # noqa: E402
 import dataclasses  # noqa: E402
+import subprocess  # noqa: E402
 from collections.abc import Iterable, Iterator, Mapping  # noqa: E402
 from pathlib import Path  # noqa: E402
 from urllib.parse import unquote  # noqa: E402
@@ -23,7 +24,8 @@ from mlflow.exceptions import MlflowException  # noqa: E402
 from mlflow.tracking import MlflowClient  # noqa: E402
 from mlflow.utils.validation import MAX_ENTITY_KEY_LENGTH, MAX_PARAM_VAL_LENGTH  # noqa: E402
 
-__all__ = ["tracking_uri", "disable_telemetry", "configure", "flatten_params", "start_stage_run", "log_outputs"]
+__all__ = ["tracking_uri", "disable_telemetry", "configure", "flatten_params", "start_stage_run", "nested_run",
+           "git_commit", "log_outputs"]
 
 TRUNCATION_MARK = "...[truncated]"
 
@@ -101,17 +103,64 @@ def flatten_params(params: Mapping) -> dict[str, str]:
     return flat
 
 
+def _end_runs_down_to(run_id: str, status: str) -> None:
+    """End the active runs (nested ones first) up to and including ``run_id`` with ``status``."""
+    while (active := mlflow.active_run()) is not None:
+        mlflow.end_run(status)
+        if active.info.run_id == run_id:
+            break
+
+
+@contextlib.contextmanager
+def _ended_by_outcome(run):
+    """Yield ``run``; then end it (and runs nested in it still open) FINISHED, KILLED on
+    ``KeyboardInterrupt`` / ``SystemExit`` (a stop signal, see ``pipeline/stopping.py``), else FAILED."""
+    status = "FAILED"
+    try:
+        yield run
+        status = "FINISHED"
+    except (KeyboardInterrupt, SystemExit):
+        status = "KILLED"
+        raise
+    finally:
+        _end_runs_down_to(run.info.run_id, status)
+
+
 @contextlib.contextmanager
 def start_stage_run(stage_name: str, params: Mapping, tags: Mapping[str, object] | None = None):
     """Run named ``stage_name`` (tag ``stage`` too) in the active experiment, with ``params`` flattened.
 
-    Yields the ``mlflow.ActiveRun``; the run ends FINISHED, or FAILED if the block raises.
-    Call :func:`configure` first.
+    Yields the ``mlflow.ActiveRun``. The run (with any nested run still open) ends FINISHED;
+    KILLED if the block is stopped (``KeyboardInterrupt`` or ``SystemExit``: SIGINT / SIGTERM,
+    see ``pipeline/stopping.py``); FAILED if it raises anything else. Call :func:`configure` first.
     """
     all_tags = {"stage": stage_name, **{str(k): str(v) for k, v in (tags or {}).items()}}
-    with mlflow.start_run(run_name=stage_name, tags=all_tags) as run:
+    with _ended_by_outcome(mlflow.start_run(run_name=stage_name, tags=all_tags)) as run:
         mlflow.log_params(flatten_params(params))
         yield run
+
+
+@contextlib.contextmanager
+def nested_run(name: str, params: Mapping | None = None, tags: Mapping[str, object] | None = None):
+    """A child run of the active run (one per condition), with ``params`` flattened; ends as :func:`start_stage_run`."""
+    tags = {str(k): str(v) for k, v in (tags or {}).items()}
+    with _ended_by_outcome(mlflow.start_run(run_name=name, nested=True, tags=tags)) as run:
+        if params:
+            mlflow.log_params(flatten_params(params))
+        yield run
+
+
+def git_commit(repo_dir: str | Path) -> dict[str, str]:
+    """Tags ``git_commit`` (HEAD's hash, or ``unknown`` outside a git checkout) and ``git_dirty``
+    (``true`` when tracked files differ from HEAD) of the checkout at ``repo_dir``."""
+    def git(*args: str) -> subprocess.CompletedProcess:
+        return subprocess.run(["git", "-C", str(repo_dir), *args], capture_output=True, text=True)
+
+    head = git("rev-parse", "HEAD")
+    if head.returncode != 0:
+        return {"git_commit": "unknown", "git_dirty": "unknown"}
+    dirty = git("status", "--porcelain", "--untracked-files=no").stdout.strip()
+    return {"git_commit": head.stdout.strip(), "git_dirty": "true" if dirty else "false"}
 
 
 def log_outputs(metrics: Mapping | None = None, artifacts: Iterable[str | Path] = (),

@@ -1,0 +1,115 @@
+"""Clean stops of a pipeline process: SIGTERM and SIGINT end the work, its workers and its bookkeeping.
+
+:func:`arm_clean_stop` (called once per stage process, see ``stages/common.py``)
+
+- asks Linux to send this process SIGTERM when its parent dies (``prctl(PR_SET_PDEATHSIG)``), so a
+  stage dies with the ``dvc repro`` that started it (DVC does not forward SIGTERM to its stage);
+- turns SIGTERM into :class:`StopRequested` (a ``SystemExit`` with code 143) and SIGINT into
+  ``KeyboardInterrupt``, raised in the main thread, so ``finally`` blocks and context managers run:
+  joblib aborts its loky workers (it kills them on any exception while results are awaited), dask's
+  cluster context closes, and the MLflow run ends ``KILLED`` (``tracking.start_stage_run``);
+- at exit after such a stop, terminates any descendant process still alive (a worker nobody
+  aborted), sparing the resource trackers, which exit by themselves with this process.
+
+Records are written atomically (``parallel.write_json_atomic``), so a stop never leaves a
+half-written one.
+"""
+
+from __future__ import annotations
+
+import atexit
+import ctypes
+import os
+import signal
+import sys
+import threading
+
+import psutil
+
+__all__ = ["StopRequested", "die_with_parent", "terminate_descendants", "arm_clean_stop", "STOP_SIGNALS"]
+
+PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
+STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT)
+
+
+class StopRequested(SystemExit):
+    """SIGTERM arrived: the process exits with code 128 + signal number (143), as a shell reports a kill."""
+
+    def __init__(self, signum: int):
+        super().__init__(128 + signum)
+        self.signum = signum
+
+
+def die_with_parent(signum: int = signal.SIGTERM) -> bool:
+    """Have the kernel send ``signum`` to this process when its parent process exits; False off Linux.
+
+    The setting survives ``exec`` but not ``fork``: worker processes do not inherit it (they are
+    terminated by the stop handler instead).
+    """
+    if not sys.platform.startswith("linux"):
+        return False
+    libc = ctypes.CDLL(None, use_errno=True)
+    if libc.prctl(PR_SET_PDEATHSIG, int(signum), 0, 0, 0) != 0:
+        errno = ctypes.get_errno()
+        raise OSError(errno, f"prctl(PR_SET_PDEATHSIG) failed: {os.strerror(errno)}")
+    return True
+
+
+def _is_resource_tracker(process: psutil.Process) -> bool:
+    """multiprocessing's and loky's resource trackers ignore SIGTERM and exit when their parent does."""
+    try:
+        return any("resource_tracker" in part for part in process.cmdline())
+    except psutil.Error:
+        return True
+
+
+def terminate_descendants(timeout_s: float = 3.0) -> int:
+    """SIGTERM every descendant process but the resource trackers, SIGKILL those still alive after
+    ``timeout_s`` seconds; returns how many there were."""
+    children = [c for c in psutil.Process().children(recursive=True) if not _is_resource_tracker(c)]
+    for child in children:
+        try:
+            child.terminate()
+        except psutil.NoSuchProcess:
+            pass
+    _, alive = psutil.wait_procs(children, timeout=timeout_s)
+    for child in alive:
+        try:
+            child.kill()
+        except psutil.NoSuchProcess:
+            pass
+    psutil.wait_procs(alive, timeout=timeout_s)
+    return len(children)
+
+
+_stopping = False
+
+
+def _on_stop_signal(signum: int, frame) -> None:
+    global _stopping
+    if _stopping:  # a second signal while cleaning up: let the cleanup finish
+        return
+    _stopping = True
+    print(f"stopping: {signal.Signals(signum).name} received", file=sys.stderr, flush=True)
+    if signum == signal.SIGINT:
+        raise KeyboardInterrupt
+    raise StopRequested(signum)
+
+
+def _reap_after_stop() -> None:
+    if _stopping:
+        terminate_descendants()
+
+
+def arm_clean_stop(with_parent: bool = True) -> None:
+    """Install the stop handler for SIGTERM and SIGINT (main thread only) and, with ``with_parent``,
+    :func:`die_with_parent`. SIGINT stays ignored where it was ignored at start (``nohup cmd &``)."""
+    if threading.current_thread() is not threading.main_thread():
+        raise RuntimeError("arm_clean_stop must be called from the main thread (signal handlers live there)")
+    for signum in STOP_SIGNALS:
+        if signum == signal.SIGINT and signal.getsignal(signum) == signal.SIG_IGN:
+            continue
+        signal.signal(signum, _on_stop_signal)
+    atexit.register(_reap_after_stop)
+    if with_parent:
+        die_with_parent(signal.SIGTERM)
