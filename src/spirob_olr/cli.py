@@ -3,11 +3,19 @@
 Every command composes the Hydra config in ``conf/`` (the one in the working
 directory, else the repository's) and accepts Hydra-style overrides after its
 options, e.g. ``spirob-olr model --out robot.xml robot.length_m=0.3``.
+
+Exit status: 0 done (for ``solve``: a verified success); 2 bad input (one line
+naming the key, the value and what is allowed, before any work; the traceback
+only with ``--verbose`` or ``HYDRA_FULL_ERROR=1``); 3 ``solve`` found no
+verified success within its budget; 1 any other failure.
 """
 
 from __future__ import annotations
 
 import argparse
+import math
+import os
+import re
 import sys
 from pathlib import Path
 from typing import Any, Optional, Sequence
@@ -15,7 +23,11 @@ from typing import Any, Optional, Sequence
 import numpy as np
 import yaml
 
-__all__ = ["main", "load_config", "find_config_dir"]
+__all__ = ["main", "load_config", "find_config_dir", "InputError", "check_solve_inputs",
+           "EXIT_BAD_INPUT", "EXIT_NO_SUCCESS"]
+
+EXIT_BAD_INPUT = 2
+EXIT_NO_SUCCESS = 3
 
 REPO_CONF = Path(__file__).resolve().parents[2] / "conf"
 
@@ -114,24 +126,67 @@ def rewrite_aliases(overrides: Sequence[str]) -> list[str]:
     return out
 
 
+class InputError(ValueError):
+    """A bad command-line input, one line: key, value and what is allowed."""
+
+
+def check_solve_inputs(cfg: dict[str, Any]):
+    """Validate the config and the condition of ``spirob-olr solve`` before any work; returns the TaskCondition.
+
+    Raises :class:`InputError` (or the config's own ConfigError) naming the key. The object start must lie in
+    the workspace box (``workspace``), within the robot's length of its base, and clear of the robot at rest;
+    the reach map proper needs the simulator (its probe rollouts) and is the pipeline's sampling check.
+    """
+    from .conditions import overlaps_rest_pose
+    from .config import condition_from_cfg, scene_from_cfg, workspace_from_cfg
+    from .pipeline.checks import check_config
+
+    budget = cfg.get("optimizer", {}).get("budget")
+    if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
+        raise InputError(f"budget (optimizer.budget)={budget!r}: must be a positive integer number of rollouts")
+    cfg = check_config(cfg)
+    x, z = cfg["solve"]["x_m"], cfg["solve"]["z_m"]
+    ws = workspace_from_cfg(cfg)
+    for alias, key, value, (lo, hi) in (("object.x", "solve.x_m", x, ws.x_range_m),
+                                        ("object.z", "solve.z_m", z, ws.z_range_m)):
+        if not (math.isfinite(value) and lo <= value <= hi):
+            raise InputError(f"{alias} ({key})={value} m: outside the workspace, allowed [{lo}, {hi}] m "
+                             f"(workspace.{key[-3]}_range_m)")
+    scene = scene_from_cfg(cfg)
+    reach = scene.design.length_m
+    if math.hypot(x, z) > reach:
+        raise InputError(f"object.x, object.z (solve.x_m, solve.z_m)=({x}, {z}) m: {math.hypot(x, z):.3f} m from "
+                         f"the base, beyond the robot's reach; allowed: within robot.length_m={reach} m")
+    if overlaps_rest_pose(scene.design.units(), x, z, scene.object.radius_m):
+        raise InputError(f"object.x, object.z (solve.x_m, solve.z_m)=({x}, {z}) m: the object overlaps the "
+                         f"robot at rest; allowed: at least its radius + 5 mm clear of the body")
+    return condition_from_cfg(cfg, x, z)
+
+
 def cmd_solve(args, cfg) -> int:
-    from .config import cmaes_from_cfg, condition_from_cfg, problem_from_cfg
+    from .config import cmaes_from_cfg, problem_from_cfg
     from .pipeline.solve import solve_condition, write_solution
 
-    solve = cfg["solve"]
+    condition = check_solve_inputs(cfg)
     engine = _engine(cfg)
-    condition = condition_from_cfg(cfg, solve["x_m"], solve["z_m"])
     problem = problem_from_cfg(cfg, engine, condition)
     opt = cfg["optimizer"]
     result = solve_condition(problem, cmaes_from_cfg(cfg), budget=opt["budget"], seed=cfg["seed"],
                              stop_on_success=opt["stop_on_success"])
-    out = Path(args.out or solve["out"])
+    out = Path(args.out or cfg["solve"]["out"])
     summary = write_solution(problem, result, out)
-    print(f"{condition.condition_id}: success={summary['success']} after {summary['evaluations']} rollouts "
-          f"(first success at {summary['evals_to_success']}), best cost {summary['best_cost']:.3f}, "
+    n = summary["evaluations"]
+    if summary["success"]:
+        verdict = f"verified success after {n} rollouts (first success at {summary['evals_to_success']})"
+    elif summary["success_at_timestep"]:
+        verdict = (f"no verified success within {n} rollouts (the kept p passes at the engine's timestep but "
+                   f"fails the re-check at timestep / {summary['verify_timestep_divisor']})")
+    else:
+        verdict = f"no verified success within {n} rollouts"
+    print(f"{condition.condition_id}: {verdict}, best cost {summary['best_cost']:.3f}, "
           f"{summary['wall_time_s']:.1f} s")
     print(f"wrote {out}/solution.json, commands_100hz.csv, solve.png")
-    return 0 if summary["success"] else 2
+    return 0 if summary["success"] else EXIT_NO_SUCCESS
 
 
 def cmd_compose_params(args, cfg) -> int:
@@ -153,6 +208,8 @@ def build_parser() -> argparse.ArgumentParser:
     parser = argparse.ArgumentParser(prog="spirob-olr", description=__doc__,
                                      formatter_class=argparse.RawDescriptionHelpFormatter)
     parser.add_argument("--config-dir", help="Hydra config directory (default ./conf)")
+    parser.add_argument("--verbose", action="store_true",
+                        help="show the traceback of an error (also HYDRA_FULL_ERROR=1); may follow the command")
     sub = parser.add_subparsers(dest="command", required=True)
 
     p = sub.add_parser("model", help="write the MJCF of the configured design")
@@ -173,7 +230,11 @@ def build_parser() -> argparse.ArgumentParser:
     p = sub.add_parser("solve", help="CMA-ES for one task condition (e.g. task=grasp object.x=0.1 object.z=0.3)",
                        description="Solve one condition from the neutral start. Overrides: task=grasp|throw, "
                                    "object.x=, object.z= (m), direction_deg=, v_min= (m/s), budget=, seed=, "
-                                   "or any config key.")
+                                   "or any config key. Exit status: 0 verified success (it passes the success "
+                                   "test at the timestep and at timestep / success.verify_timestep_divisor), "
+                                   f"{EXIT_NO_SUCCESS} no verified success within the budget, {EXIT_BAD_INPUT} "
+                                   "bad input (object outside the workspace or reach, bad budget, unknown key "
+                                   "or option, wrong type), checked before any work.")
     p.add_argument("--out", help="output directory (default: solve.out from the config)")
     p.set_defaults(func=cmd_solve)
 
@@ -188,15 +249,82 @@ def build_parser() -> argparse.ArgumentParser:
     return parser
 
 
+def _override_value(overrides: Sequence[str], key: str) -> Optional[str]:
+    for item in overrides:
+        k, sep, value = item.lstrip("+~").partition("=")
+        if sep and k == key:
+            return value
+    return None
+
+
+def _known_keys(key: str, overrides: Sequence[str], config_dir: Optional[str]) -> str:
+    """The keys next to ``key`` in the config composed without the override of ``key``."""
+    try:
+        node: Any = load_config([o for o in overrides if o.lstrip("+~").partition("=")[0] != key], config_dir)
+    except Exception:  # another override is bad too: name the top-level keys of the defaults
+        node = load_config([], config_dir)
+    parts, where = key.split(".")[:-1], ""
+    for part in parts:
+        if not isinstance(node, dict) or part not in node:
+            break
+        node, where = node[part], f"{where}{part}."
+    names = sorted(node) if isinstance(node, dict) else []
+    return f"the keys of {where.rstrip('.') or 'the config'}: {', '.join(where + n for n in names)}"
+
+
+def input_error_line(err: BaseException, overrides: Sequence[str] = (),
+                     config_dir: Optional[str] = None) -> Optional[str]:
+    """One line for a bad-input error (key, value, what is allowed), or None when ``err`` is not one."""
+    from hydra.errors import ConfigCompositionException, MissingConfigException
+
+    from .conditions import ConditionError
+    from .robot.design import DesignError
+
+    first = str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__
+    if isinstance(err, MissingConfigException):
+        group = re.search(r"Could not find '([^'/]+)/([^']+)'", str(err))
+        if group:
+            options = ", ".join(err.options or [])
+            return f"{group[1]}={group[2]}: unknown {group[1]}; allowed: {options}"
+        return first
+    if isinstance(err, ConfigCompositionException):
+        key = re.search(r"Could not override '([^']+)'", str(err))
+        if key:
+            return (f"{key[1]}={_override_value(overrides, key[1])}: no such config key; "
+                    f"allowed: {_known_keys(key[1], overrides, config_dir)}")
+        return first
+    if isinstance(err, (InputError, DesignError, ConditionError)):  # ConfigError is a DesignError
+        text = str(err)
+        typed = re.search(r"Value '([^']*)' of type '(\w+)' could not be converted to (\w+)", text)
+        key = re.search(r"full_key: (\S+)", text)
+        if typed and key:
+            alias = {v: k for k, v in SOLVE_ALIASES.items() if k != v}.get(key[1])
+            name = f"{alias} ({key[1]})" if alias else key[1]
+            return f"{name}={typed[1]!r}: wrong type {typed[2]}; allowed: a value of type {typed[3]}"
+        return " ".join(text.split())
+    return None
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
+    """Run the command; returns its exit status (see the module docstring)."""
     args, overrides = build_parser().parse_known_args(argv)
+    verbose = args.verbose or "--verbose" in overrides or os.environ.get("HYDRA_FULL_ERROR") == "1"
+    overrides = [o for o in overrides if o != "--verbose"]
     bad = [o for o in overrides if o.startswith("-")]
     if bad:
-        raise SystemExit(f"unknown option(s) {bad}; config overrides look like key=value")
+        print(f"spirob-olr: error: unknown option(s) {bad}; config overrides look like key=value", file=sys.stderr)
+        return EXIT_BAD_INPUT
     if args.command == "solve":
         overrides = rewrite_aliases(overrides)
-    cfg = load_config(overrides, args.config_dir)
-    return args.func(args, cfg)
+    try:
+        cfg = load_config(overrides, args.config_dir)
+        return args.func(args, cfg)
+    except Exception as err:  # bad input: one line, unless asked for the traceback
+        line = input_error_line(err, overrides, args.config_dir)
+        if line is None or verbose:
+            raise
+        print(f"spirob-olr: error: {line}", file=sys.stderr)
+        return EXIT_BAD_INPUT
 
 
 if __name__ == "__main__":

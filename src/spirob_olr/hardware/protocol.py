@@ -37,6 +37,7 @@ from .export import export_p, manifest_entry, write_trial_csv
 from .runner import execute_trial, write_log
 from .spec import HardwareConfig
 from .trials import Trial
+from ..verdict import judge_replay
 from .verify import reverify
 from .video_eval import VideoEvaluation, evaluate_video
 
@@ -157,14 +158,16 @@ def run_trial(cfg: Mapping[str, Any], hw: HardwareConfig, trial: Trial, export_d
         t0 = time.perf_counter()
         traj_c, states_c = engine.run_with_states(problem.commands(trial.p[None]), problem.object_xz,
                                                   trial.condition.obstacle)
-        ev_c = problem.score(traj_c)
+        verdict_c = judge_replay(problem, lambda pr: pr.rollout(trial.p[None]), traj_c)
+        ev_c = verdict_c.evaluation
         path = render_states(engine, states_c[0], out_dir / "clip.mp4", hw.camera, obstacle=trial.condition.obstacle,
                              fps=hw.camera.fps)
         est_c = _evaluate(path, trial.condition, cfg, hw, radius)
         write_json_atomic(out_dir / "clip_evaluation.json", est_c.to_dict(tracks=True))
         dir_c = float(ev_c.direction_error_deg[0])
-        result["clip"] = {"sim_success": bool(ev_c.success[0]), "video": est_c.to_dict(),
-                          "truth": compare_to_truth(est_c, traj_c, engine.timestep, bool(ev_c.success[0]),
+        # the filmed rollout is the one at the engine's timestep: the estimator is compared with its verdict there
+        result["clip"] = {"sim_success": verdict_c.success, "video": est_c.to_dict(),
+                          "truth": compare_to_truth(est_c, traj_c, engine.timestep, verdict_c.success_at_timestep,
                                                     dir_c if np.isfinite(dir_c) else None)}
         timing["clip_s"] = time.perf_counter() - t0
     result["timing"] = timing

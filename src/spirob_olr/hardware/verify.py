@@ -2,22 +2,22 @@
 
 Rescaling (and the lead-in from slack) changes the dynamics, so every
 exported trial is replayed as the motors would execute it and judged with
-the pipeline's own success tests (:meth:`spirob_olr.problem.Problem.score`:
-for a grasp enclosure and retention at the end of the file, for a throw the
-last release, direction and speed) over the whole, stretched file. A
-success is confirmed at ``timestep / verify_timestep_divisor`` like every
-success of the pipeline. A trial that fails here is reported as such.
+the pipeline's one verdict (:func:`spirob_olr.verdict.judge_replay`: for a
+grasp enclosure and retention at the end of the file, for a throw the last
+release, direction and speed) over the whole, stretched file, confirmed at
+``timestep / verify_timestep_divisor`` like every success of the pipeline.
+A trial that fails here is reported as such.
 """
 
 from __future__ import annotations
 
-import dataclasses
 from typing import Optional
 
 import numpy as np
 
 from ..problem import Problem
 from ..sim.engine import Trajectory
+from ..verdict import judge_replay
 from .export import zoh_commands
 
 __all__ = ["replay_file", "reverify"]
@@ -43,15 +43,9 @@ def reverify(problem: Problem, times_s: np.ndarray, displacement_mm: np.ndarray,
     cost, duration_s. ``traj`` reuses a rollout of this file already run on
     the problem's engine (e.g. the twin's).
     """
-    traj = traj if traj is not None else replay_file(problem, times_s, displacement_mm, stroke_mm)
-    ev = problem.score(traj)
-    success = bool(ev.success[0])
-    coarse = success
-    divisor = int(problem.verify_timestep_divisor)
-    if success and divisor > 1:
-        fine_engine = problem.engine.finer(divisor)
-        fine = dataclasses.replace(problem, engine=fine_engine, verify_timestep_divisor=1)
-        success = bool(fine.score(replay_file(fine, times_s, displacement_mm, stroke_mm, fine_engine)).success[0])
+    verdict = judge_replay(problem, lambda pr: replay_file(pr, times_s, displacement_mm, stroke_mm, pr.engine), traj)
+    ev, traj = verdict.evaluation, verdict.traj
+    success, coarse = verdict.success, verdict.success_at_timestep
     rel = int(ev.release_index[0])
 
     def num(x):

@@ -2,7 +2,6 @@
 
 from __future__ import annotations
 
-import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -14,7 +13,9 @@ import numpy as np
 from ..actuation import neutral_p, tendon_commands
 from ..optim import CMAESConfig, RefineResult, refine_cmaes
 from ..problem import Problem
+from ..verdict import judge_kept
 from ..viz import plot_rollout
+from .parallel import write_json_atomic
 
 __all__ = ["SolveResult", "solve_condition", "write_solution", "commands_at_rate"]
 
@@ -46,12 +47,17 @@ def commands_at_rate(problem: Problem, params: np.ndarray, rate_hz: float = 100.
 
 
 def write_solution(problem: Problem, result: SolveResult, out: Path) -> dict:
-    """Write solution.json (p, outcome, metrics), commands_100hz.csv and solve.png into ``out``."""
+    """Write solution.json (p, outcome, metrics), commands_100hz.csv and solve.png into ``out``.
+
+    ``success`` is the verified verdict of the kept p (:func:`~spirob_olr.verdict.judge_kept`: it must also
+    pass at the verification timestep); ``success_at_timestep`` the test at the engine's timestep alone.
+    solution.json is strict JSON: ``null`` means "not applicable", e.g. no release figures for a grasp or a
+    throw without a release, no ``evals_to_success`` without a success during the search.
+    """
     out = Path(out)
-    out.mkdir(parents=True, exist_ok=True)
     p = result.solution
-    traj = problem.rollout(p[None])
-    ev = problem.score(traj)
+    verdict = judge_kept(problem, p)
+    ev, traj = verdict.evaluation, verdict.traj
     res = result.refine
     summary = {
         "condition": problem.condition.to_dict(),
@@ -59,7 +65,9 @@ def write_solution(problem: Problem, result: SolveResult, out: Path) -> dict:
         "p": p.tolist(),
         "cost": float(ev.cost[0]),
         "best_cost": res.best_cost,
-        "success": bool(ev.success[0]),
+        "success": verdict.success,
+        "success_at_timestep": verdict.success_at_timestep,
+        "verify_timestep_divisor": int(problem.verify_timestep_divisor),
         "evaluations": res.evaluations,
         "evals_to_success": res.evals_to_success,
         "start_cost": res.start_cost,
@@ -69,15 +77,14 @@ def write_solution(problem: Problem, result: SolveResult, out: Path) -> dict:
         "hold_fraction": float(ev.hold_fraction[0]),
         "diverged": bool(ev.diverged[0]),
     }
-    (out / "solution.json").write_text(json.dumps(summary, indent=2) + "\n")
+    write_json_atomic(out / "solution.json", summary)  # NaN -> null
     times, u = commands_at_rate(problem, p)
     np.savetxt(out / "commands_100hz.csv", np.column_stack([times, u]), delimiter=",",
                header="t_s,u_L,u_R", comments="", fmt="%.6f")
     c = problem.condition
     label = "grasp" if not c.is_throw else f"throw {c.direction_deg:.0f} deg, v_min {c.v_min_mps} m/s"
     fig = plot_rollout(traj, 0, problem.engine.scene.object.radius_m,
-                       title=f"{label} at ({c.object_x_m:.3f}, {c.object_z_m:.3f}) m: "
-                             f"{'success' if summary['success'] else 'failure'}",
+                       title=f"{label} at ({c.object_x_m:.3f}, {c.object_z_m:.3f}) m: {verdict.label}",
                        release_index=int(ev.release_index[0]) if c.is_throw else None)
     fig.savefig(out / "solve.png", dpi=110)
     plt.close(fig)

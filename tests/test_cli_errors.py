@@ -1,0 +1,79 @@
+"""`spirob-olr` on bad input: one line naming the key, the value and what is allowed, exit 2, before any
+work; no verified success: exit 3; solution.json is strict JSON."""
+
+import json
+import os
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+
+import spirob_olr.cli as cli
+from spirob_olr.cli import EXIT_BAD_INPUT, EXIT_NO_SUCCESS, main
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+@pytest.fixture
+def no_engine(monkeypatch):
+    """Fail the test if a command gets as far as building the rollout engine."""
+    def refuse(cfg):
+        raise AssertionError("the engine was built before the input was checked")
+
+    monkeypatch.setattr(cli, "_engine", refuse)
+
+
+@pytest.mark.parametrize("overrides, expected", [
+    (["object.x=2.0", "object.z=2.0"], ["object.x", "2.0", "outside the workspace", "[-0.228, 0.227]"]),
+    (["object.x=0.2", "object.z=0.44"], ["object.x, object.z", "(0.2, 0.44)", "reach", "robot.length_m=0.46"]),
+    (["object.x=0.0", "object.z=0.2"], ["(0.0, 0.2)", "overlaps the robot at rest"]),
+    (["budget=-5"], ["optimizer.budget", "-5", "positive integer"]),
+    (["budget=abc"], ["optimizer.budget", "'abc'", "positive integer"]),
+    (["budget=2.5"], ["optimizer.budget", "2.5", "positive integer"]),
+    (["object.x=abc"], ["object.x (solve.x_m)", "'abc'", "Float"]),
+    (["task=foo"], ["task=foo", "unknown task", "grasp, throw"]),
+    (["profile=nope"], ["profile=nope", "paper, quick, smoke"]),
+    (["optimizer.budgetx=3"], ["optimizer.budgetx=3", "no such config key", "optimizer.budget,"]),
+    (["sim.timestep_s=fast"], ["sim.timestep_s", "'fast'", "Float"]),
+    (["--bogus"], ["--bogus", "key=value"]),
+])
+def test_bad_solve_input_is_one_line_and_exit_2_before_any_work(overrides, expected, no_engine, capsys, tmp_path):
+    assert main(["solve", "--out", str(tmp_path / "out"), *overrides]) == EXIT_BAD_INPUT
+    err = capsys.readouterr().err
+    assert err.count("\n") == 1 and err.startswith("spirob-olr: error: "), err
+    for text in expected:
+        assert text in err, (text, err)
+    assert not (tmp_path / "out").exists()
+
+
+def _run(*args, env=None):
+    return subprocess.run([sys.executable, "-m", "spirob_olr.cli", *args], capture_output=True, text=True,
+                          cwd=ROOT, timeout=300, env={**os.environ, **(env or {})})
+
+
+def test_the_traceback_only_with_verbose_or_hydra_full_error():
+    quiet = _run("solve", "budget=abc")
+    assert quiet.returncode == EXIT_BAD_INPUT and "Traceback" not in quiet.stderr
+    assert quiet.stderr.strip().count("\n") == 0 and "optimizer.budget" in quiet.stderr
+    for run in (_run("solve", "budget=abc", "--verbose"), _run("solve", "task=foo", env={"HYDRA_FULL_ERROR": "1"})):
+        assert run.returncode != 0 and "Traceback" in run.stderr
+
+
+def test_no_verified_success_exits_3_and_writes_strict_json(tmp_path):
+    """Two rollouts from the straight start cannot grasp: the summary says so, the status is 3, and the
+    grasp's release figures are null (not applicable) in a strict-JSON solution.json."""
+    out = tmp_path / "solve"
+    run = _run("solve", "--out", str(out), "budget=2", "parallel.nthread=2")
+    assert run.returncode == EXIT_NO_SUCCESS, run.stderr[-2000:]
+    assert "no verified success within 2 rollouts" in run.stdout
+    text = (out / "solution.json").read_text()
+
+    def refuse(name):
+        raise ValueError(f"solution.json holds {name}, which is not JSON")
+
+    summary = json.loads(text, parse_constant=refuse)
+    assert summary["success"] is False and summary["evaluations"] == 2
+    assert summary["release_speed_mps"] is None and summary["direction_error_deg"] is None
+    assert summary["hold_fraction"] is None and summary["evals_to_success"] is None
+    assert "NaN" not in text
