@@ -35,7 +35,7 @@ export MLFLOW_DISABLE_TELEMETRY=true DO_NOT_TRACK=1
 cmd="${1:-test}"
 shift || true
 case "$cmd" in
-  test)  exec python -m pytest -q "$@" ;;
+  test)  exec python -m pytest -q --durations=10 "$@" ;;   # the 10 slowest tests, for CI time
   repro) exec dvc repro "$@" ;;
   *)     exec "$cmd" "$@" ;;
 esac
