@@ -3,13 +3,19 @@
 # Per-condition stages checkpoint one JSON per condition (persist: true), so
 # a killed `dvc repro` resumes where it stopped. Code deps list the modules a
 # stage's results depend on (not the whole package), so editing figures, the
-# CLI or the report does not recompute the experts.
+# CLI or the report does not recompute the experts. The per-condition stages do
+# not list `parallel` (workers, threads, backend): it cannot change a result.
+# Every output is `cache: false`: the records, models and reports are
+# committed to git, so a clone holds everything behind a table (`dvc status`
+# is clean on a fresh clone of main).
 stages:
   build_model:
     cmd: python stages/build_model.py
     deps: [stages/build_model.py, src/spirob_olr/robot]
     params: [robot, object, sim]
-    outs: [data/robot/spirob.xml, data/robot/units.json]
+    outs:
+      - data/robot/spirob.xml: {cache: false}
+      - data/robot/units.json: {cache: false}
 
   physics_check:
     cmd: python stages/physics_check.py
@@ -25,7 +31,8 @@ stages:
     deps: [stages/sample_conditions.py, src/spirob_olr/conditions.py, src/spirob_olr/robot, src/spirob_olr/sim,
            src/spirob_olr/pipeline/sampling.py, src/spirob_olr/pipeline/settings.py, src/spirob_olr/viz/workspace.py]
     params: [robot, object, sim, workspace, settings, profile.settings, profile.grasp, profile.throw, parallel.nthread]
-    outs: [data/conditions]
+    outs:
+      - data/conditions: {cache: false}
     metrics:
       - metrics/conditions.json: {cache: false}
 
@@ -65,9 +72,8 @@ stages:
         - profile.grasp
         - profile.throw
         - profile.expert_stop_on_success
-        - parallel
       outs:
-        - data/experts/${item}: {persist: true}
+        - data/experts/${item}: {persist: true, cache: false}
       metrics:
         - metrics/experts/${item}.json: {cache: false}
         - metrics/timing/experts/${item}.json: {cache: false}
@@ -77,7 +83,7 @@ stages:
     deps: [stages/train_warmstart.py, data/experts, src/spirob_olr/learn, src/spirob_olr/pipeline/experts.py]
     params: [model, actuation, profile.settings]
     outs:
-      - models/warmstart
+      - models/warmstart: {cache: false}
       - metrics/warmstart_history.json: {cache: false}
     metrics:
       - metrics/warmstart.json: {cache: false}
@@ -118,9 +124,8 @@ stages:
         - settings.${item}
         - profile.grasp
         - profile.throw
-        - parallel
       outs:
-        - results/refine_eval/${item}/cmaes: {persist: true}
+        - results/refine_eval/${item}/cmaes: {persist: true, cache: false}
       metrics:
         - metrics/refine/${item}.json: {cache: false}
         - metrics/timing/refine/${item}.json: {cache: false}
@@ -164,11 +169,10 @@ stages:
       - seed
       - profile.grasp
       - profile.throw
-      - parallel
       - settings.${item.setting}
       - profile.baselines
     outs:
-      - results/refine_eval/${item.setting}/${item.method}: {persist: true}
+      - results/refine_eval/${item.setting}/${item.method}: {persist: true, cache: false}
     metrics:
       - metrics/baselines/${item.setting}/${item.method}.json: {cache: false}
       - metrics/timing/baselines/${item.setting}/${item.method}.json: {cache: false}
@@ -209,10 +213,9 @@ stages:
         - seed
         - profile.grasp
         - profile.throw
-        - parallel
         - profile.ablations
       outs:
-        - results/ablations/${item}: {persist: true}
+        - results/ablations/${item}: {persist: true, cache: false}
       metrics:
         - metrics/ablations/${item}.json: {cache: false}
         - metrics/timing/ablations/${item}.json: {cache: false}
@@ -253,8 +256,8 @@ stages:
     params: [hardware, robot, object, sim, objective, success, actuation, optimizer, horizon_s, seed, parallel,
              profile.settings]
     outs:
-      - data/hardware/export
-      - results/hardware
+      - data/hardware/export: {cache: false}
+      - results/hardware: {cache: false}
       - reports/hardware.md: {cache: false}
     metrics:
       - metrics/hardware.json: {cache: false}

@@ -35,7 +35,7 @@ def items(cfg, budget=20):
 
 
 def strip_time(records):
-    return [{k: v for k, v in r.items() if k != "wall_time_s"} for r in records]
+    return [{k: v for k, v in r.items() if k not in ("wall_time_s", "checksum")} for r in records]  # checksum: of the time too
 
 
 def test_finished_conditions_are_reused_and_stale_ones_recomputed(cfg, tmp_path, monkeypatch):
@@ -175,7 +175,9 @@ def test_baselines_start_where_they_should_and_spend_the_same_budget(cfg, tmp_pa
                      tmp_path / "ws")
     with pytest.raises(ValueError, match="unknown baseline 'adam'"):
         run_baseline(small, "grasp", "adam", target, nn, experts, tmp_path / "x")
-    starts, box = random_starts(cfg, "grasp", 3), bounds_from_cfg(cfg)
-    np.testing.assert_array_equal(starts, random_starts(cfg, "grasp", 3))  # seeded
+    three = [TaskCondition.grasp(-0.1 + 0.05 * k, 0.2) for k in range(3)]
+    starts, box = random_starts(cfg, "grasp", three), bounds_from_cfg(cfg)
+    np.testing.assert_array_equal(starts, random_starts(cfg, "grasp", three))  # seeded
+    np.testing.assert_array_equal(starts[2:], random_starts(cfg, "grasp", three[2:]))  # by identity, not position
     assert starts.shape == (3, 24) and len({tuple(s) for s in starts}) == 3
     assert np.all((starts >= box.lower) & (starts <= box.upper))

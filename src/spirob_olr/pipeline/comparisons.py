@@ -21,9 +21,7 @@ import numpy as np
 from ..conditions import TaskCondition
 from ..config import bounds_from_cfg
 from ..learn.nearest import nearest_expert
-from .jobs import condition_seed
-from .refine import refine_conditions
-from .settings import setting_salt
+from .refine import refine_conditions, refine_seed
 
 __all__ = ["BASELINES", "ABLATIONS", "run_baseline", "run_ablation", "random_starts"]
 
@@ -58,10 +56,14 @@ def run_baseline(cfg: Mapping[str, Any], setting: str, method: str, conditions: 
                              method_options=options)
 
 
-def random_starts(cfg: Mapping[str, Any], setting: str, n: int) -> np.ndarray:
-    """(n, 24) seeded uniform points of the search box (the no-NN ablation's starts), paired per condition."""
+def random_starts(cfg: Mapping[str, Any], setting: str, conditions: Sequence[TaskCondition]) -> np.ndarray:
+    """(n, 24) seeded uniform points of the search box (the no-NN ablation's starts), one per condition.
+
+    Seeded by each condition's identity (its refinement seed), so a condition's start does not depend on
+    which other conditions are run.
+    """
     bounds = bounds_from_cfg(cfg)
-    seeds = [condition_seed(cfg["seed"], 2 * setting_salt(setting) + 1, i) for i in range(n)]
+    seeds = [refine_seed(cfg, setting, c.condition_id) for c in conditions]
     return np.stack([np.random.default_rng(s).uniform(bounds.lower, bounds.upper) for s in seeds])
 
 
@@ -71,6 +73,6 @@ def run_ablation(cfg: Mapping[str, Any], setting: str, name: str, conditions: Se
     """CMA-ES on ``conditions`` under ablation ``name`` (one of :data:`ABLATIONS`), resumable."""
     if name not in ABLATIONS:
         raise ValueError(f"unknown ablation {name!r}; known: {list(ABLATIONS)}")
-    starts = random_starts(cfg, setting, len(conditions)) if name == "no_nn" else nn_starts
+    starts = random_starts(cfg, setting, conditions) if name == "no_nn" else nn_starts
     return refine_conditions(cfg, conditions, starts, out_dir, setting, cost_overrides=ABLATIONS[name],
                              on_record=on_record)

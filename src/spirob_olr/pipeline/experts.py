@@ -8,9 +8,9 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from ..conditions import TaskCondition
-from .jobs import refine_job, condition_seed, result_key
+from .jobs import identity_seed, refine_job, result_config
 from .parallel import run_conditions
-from .settings import setting_salt, task_profile
+from .settings import task_profile
 
 __all__ = ["generate_experts", "expert_dataset", "summarize"]
 
@@ -19,15 +19,17 @@ def generate_experts(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition]
                      on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
     """Run (or resume) CMA-ES from the neutral start on every condition of ``setting``; one JSON each in ``out_dir``.
 
-    The budget is the setting's task profile ``expert_budget``.
+    The budget is the setting's task profile ``expert_budget``; each
+    condition's seed comes from its identity (:func:`~spirob_olr.pipeline.jobs.identity_seed`).
     """
-    stop = cfg["profile"]["expert_stop_on_success"]
-    items = [(c.condition_id, {"cfg": dict(cfg), "condition": c.to_dict(),
+    stop, relevant = cfg["profile"]["expert_stop_on_success"], result_config(cfg)
+    items = [(c.condition_id, {"cfg": relevant, "condition": c.to_dict(),
                                "budget": task_profile(cfg, setting)["expert_budget"],
-                               "seed": condition_seed(cfg["seed"], 2 * setting_salt(setting), i),
+                               "seed": identity_seed(cfg["seed"], f"experts/{setting}", c.condition_id),
                                "stop_on_success": stop})
-             for i, c in enumerate(conditions)]
-    return run_conditions(refine_job, items, out_dir, cfg["parallel"], result_key(cfg), on_record,
+             for c in conditions]
+    return run_conditions(refine_job, items, out_dir, cfg["parallel"],
+                          job_options={"nthread": int(cfg["parallel"]["nthread"])}, on_record=on_record,
                           desc=f"experts {setting}")
 
 

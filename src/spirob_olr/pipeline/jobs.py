@@ -7,6 +7,7 @@ JSON-friendly record.
 
 from __future__ import annotations
 
+import hashlib
 import time
 from typing import Any, Mapping, Optional, Sequence
 
@@ -20,24 +21,47 @@ from ..optim.registry import method_options as registry_options
 from ..optim.registry import refine
 from .parallel import cached_engine
 
-__all__ = ["refine_job", "condition_seed", "result_key"]
+__all__ = ["refine_job", "condition_seed", "identity_seed", "result_config", "RESULT_SECTIONS"]
 
 RESULT_SECTIONS = ("robot", "object", "sim", "objective", "success", "actuation", "optimizer", "horizon_s")
-"""Config sections that determine a per-condition result (they enter its fingerprint)."""
+"""Config sections that determine a per-condition result, given the job's own inputs (condition, budget,
+seed, start, method, cost overrides). Everything else is either such an input already (``seed``, the
+``profile`` budgets, ``settings.<name>`` inside the condition, ``model`` through the start) or cannot change
+a result: ``parallel`` (MuJoCo rollouts are thread-count independent), ``tracking``, ``hardware``, ``profile``
+counts and the baseline / ablation lists."""
+
+OPTIONAL_RESULT_SECTIONS = ("obstacle",)
+"""Sections :func:`spirob_olr.config.scene_from_cfg` reads when present."""
 
 
-def result_key(cfg: Mapping[str, Any]) -> dict:
-    return {k: cfg[k] for k in RESULT_SECTIONS}
+def result_config(cfg: Mapping[str, Any]) -> dict:
+    """The result-relevant sections of ``cfg`` (:data:`RESULT_SECTIONS`, plus ``obstacle`` when set).
+
+    The jobs get this, not the whole config, so that a record's fingerprint (which hashes the job's
+    arguments) changes only when a result can.
+    """
+    return {k: cfg[k] for k in RESULT_SECTIONS + OPTIONAL_RESULT_SECTIONS if k in cfg}
 
 
 def condition_seed(base_seed: int, set_index: int, index: int) -> int:
-    """Optimizer seed of condition ``index`` of condition set ``set_index`` (distinct, reproducible)."""
+    """Optimizer seed of item ``index`` of set ``set_index`` (distinct, reproducible; the hardware trials)."""
     return int(base_seed) * 1_000_003 + 10_007 * int(set_index) + int(index)
+
+
+def identity_seed(base_seed: int, stream: str, condition_id: str) -> int:
+    """Optimizer seed (0 <= seed < 2**31) of a condition, from its identity, never from its position in a list.
+
+    ``stream`` separates the uses of one condition (e.g. ``"experts/grasp"``, ``"refine/grasp"``), so that a
+    condition refined alone, in a subset or in pieces gets the same seed as in the whole set.
+    """
+    blob = f"{int(base_seed)}/{stream}/{condition_id}".encode()
+    return int.from_bytes(hashlib.sha256(blob).digest()[:4], "big") >> 1
 
 
 def refine_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, stop_on_success: bool,
                x0: Optional[Sequence[float]] = None, cost_overrides: Optional[Mapping[str, Any]] = None,
-               method: str = "cmaes", method_options: Optional[Mapping[str, Any]] = None) -> dict:
+               method: str = "cmaes", method_options: Optional[Mapping[str, Any]] = None,
+               nthread: Optional[int] = None) -> dict:
     """One refiner (default CMA-ES, configured by ``optimizer``) on one condition from ``x0``; returns its record.
 
     ``x0`` defaults to the neutral start. ``method`` names a refiner of
@@ -45,7 +69,9 @@ def refine_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, 
     gets the same start, budget and initial scale (``optimizer.sigma0``) and,
     where it batches, the same population size; ``method_options`` are its own
     options (e.g. WS-CMA-ES's source solutions). ``cost_overrides`` replace
-    objective weights (the ablations). The record
+    objective weights (the ablations). ``cfg`` needs the :data:`RESULT_SECTIONS`
+    (see :func:`result_config`); ``nthread`` (MuJoCo threads per rollout batch,
+    no effect on the result) defaults to ``cfg["parallel"]["nthread"]``, else 1. The record
     holds the condition, the kept p (first success when stopping there,
     else the best found) and the best p, the start
     point's outcome (for a warm start: the NN prediction executed directly),
@@ -54,7 +80,9 @@ def refine_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, 
     if cost_overrides:
         cfg = {**cfg, "objective": {**cfg["objective"], **cost_overrides}}
     cond = TaskCondition.from_dict(condition)
-    engine = cached_engine(scene_from_cfg(cfg), int(cfg["parallel"]["nthread"]))
+    if nthread is None:
+        nthread = cfg.get("parallel", {}).get("nthread", 1)
+    engine = cached_engine(scene_from_cfg(cfg), int(nthread))
     problem = problem_from_cfg(cfg, engine, cond)
     start = time.perf_counter()
     x_start = neutral_p() if x0 is None else np.asarray(x0, dtype=float)

@@ -2,9 +2,18 @@
 
 A killed stage loses nothing: every condition's record is written atomically
 as soon as it finishes, and a rerun skips the conditions whose file exists
-with the same fingerprint (a hash of the configuration, the job's inputs and
-the package's source code), so stale files from another configuration or
-another version of the code are recomputed, never reused.
+with the same fingerprint. The fingerprint hashes the job's keyword arguments
+(the caller passes only result-relevant values there: the result config
+sections, the condition, budget, seed, start, method and its options, cost
+overrides) and the package's result-relevant source code, so a record from
+another configuration or another version of the code is recomputed, never
+reused, while settings that cannot change a result (``job_options``: e.g.
+thread counts) never invalidate one.
+
+Every record carries a checksum of its content: a truncated, garbage or
+hand-edited record is named in a warning, moved aside to ``<name>.json.corrupt``
+and recomputed (:func:`run_conditions`), or refused with an error naming the
+file (:func:`read_records`).
 
 joblib runs the jobs with the backend from the config: ``loky`` (processes
 on this machine), or ``dask`` on a cluster (a LocalCluster when no scheduler
@@ -19,6 +28,7 @@ import contextlib
 import functools
 import hashlib
 import json
+import logging
 import math
 import os
 from pathlib import Path
@@ -29,8 +39,10 @@ from tqdm.auto import tqdm
 
 from ..optim.base import progress_enabled
 
-__all__ = ["fingerprint", "jsonable", "run_conditions", "write_json_atomic", "read_records", "joblib_backend",
-           "cached_engine"]
+__all__ = ["fingerprint", "jsonable", "run_conditions", "write_json_atomic", "read_records", "read_record",
+           "record_checksum", "RecordError", "joblib_backend", "cached_engine", "source_fingerprint"]
+
+log = logging.getLogger(__name__)
 
 
 def fingerprint(*parts: Any) -> str:
@@ -69,24 +81,95 @@ def jsonable(data: Any) -> Any:
     return data
 
 
-def write_json_atomic(path: Path, data: Any) -> None:
-    """Write ``data`` (made strict-JSON by :func:`jsonable`) so that a reader never sees a partial file."""
+def write_json_atomic(path: Path, data: Any, indent: Optional[int] = 2) -> None:
+    """Write ``data`` (made strict-JSON by :func:`jsonable`) so that a reader never sees a partial file.
+
+    ``indent=None`` writes one compact line (the per-condition records: they are committed to git, in numbers).
+    """
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     tmp = path.with_suffix(path.suffix + f".tmp{os.getpid()}")
-    tmp.write_text(json.dumps(jsonable(data), indent=2, sort_keys=True, allow_nan=False) + "\n")
+    separators = None if indent is not None else (",", ":")
+    tmp.write_text(json.dumps(jsonable(data), indent=indent, sort_keys=True, allow_nan=False,
+                              separators=separators) + "\n")
     os.replace(tmp, path)
 
 
+class RecordError(ValueError):
+    """A per-condition record that cannot be trusted.
+
+    ``kind``: "unreadable" (not a JSON object), "tampered" (content does not match its checksum) or
+    "unverifiable" (no checksum: written by an older version).
+    """
+
+    def __init__(self, message: str, kind: str):
+        super().__init__(message)
+        self.kind = kind
+
+
+def record_checksum(record: Mapping[str, Any]) -> str:
+    """SHA-256 (16 hex digits) of a record's canonical JSON, its own ``checksum`` entry left out."""
+    content = {k: v for k, v in record.items() if k != "checksum"}
+    blob = json.dumps(content, sort_keys=True, allow_nan=False, separators=(",", ":")).encode()
+    return hashlib.sha256(blob).hexdigest()[:16]
+
+
+def read_record(path: Path) -> dict:
+    """The record in ``path``, verified against its checksum; :class:`RecordError` naming the file otherwise."""
+    path = Path(path)
+    try:
+        record = json.loads(path.read_text())
+    except ValueError as err:  # JSONDecodeError, UnicodeDecodeError
+        raise RecordError(f"unreadable record {path}: {err}", "unreadable") from None
+    if not isinstance(record, dict):
+        raise RecordError(f"unreadable record {path}: a JSON object was expected, got {type(record).__name__}",
+                          "unreadable")
+    if "checksum" not in record:
+        raise RecordError(f"unverifiable record {path}: it has no checksum (written before records carried one)",
+                          "unverifiable")
+    if record["checksum"] != record_checksum(record):
+        raise RecordError(f"tampered record {path}: its content does not match its checksum {record['checksum']}",
+                          "tampered")
+    return record
+
+
 def read_records(directory: Path, ids: Sequence[str]) -> list[dict]:
-    """The records of ``ids`` from ``directory`` (in that order); a missing one is an error."""
+    """The verified records of ``ids`` from ``directory`` (in that order); a missing or bad one is an error."""
     out = []
     for cid in ids:
         path = Path(directory) / f"{cid}.json"
         if not path.is_file():
             raise FileNotFoundError(f"missing result {path}: rerun the stage that writes it")
-        out.append(json.loads(path.read_text()))
+        try:
+            out.append(read_record(path))
+        except RecordError as err:
+            raise RecordError(f"{err}; rerun the stage that writes it (`dvc repro`), which moves it aside "
+                              "and recomputes it", err.kind) from None
     return out
+
+
+def _reusable_record(path: Path, key: str) -> Optional[dict]:
+    """The record in ``path`` if it is intact and was written under fingerprint ``key``, else None.
+
+    A corrupt or tampered file is moved aside to ``<name>.json.corrupt`` (with a warning naming it) so that
+    it is recomputed and never read again; a stale one (another fingerprint) is simply overwritten.
+    """
+    if not path.is_file():
+        return None
+    try:
+        record = read_record(path)
+    except RecordError as err:
+        if err.kind == "unverifiable":
+            log.info("%s; recomputing it", err)
+            return None
+        aside = path.with_name(path.name + ".corrupt")
+        os.replace(path, aside)
+        log.warning("%s; moved aside to %s and recomputing it", err, aside.name)
+        return None
+    if record.get("fingerprint") != key:
+        log.info("stale record %s (another configuration or code version); recomputing it", path)
+        return None
+    return record
 
 
 @contextlib.contextmanager
@@ -115,7 +198,8 @@ def joblib_backend(parallel: Mapping[str, Any]) -> Iterator[int]:
 
 def _run_and_save(job: Callable[..., dict], kwargs: dict, path: str, key: str) -> dict:
     record = jsonable({**job(**kwargs), "fingerprint": key})
-    write_json_atomic(Path(path), record)
+    record["checksum"] = record_checksum(record)
+    write_json_atomic(Path(path), record, indent=None)
     return record
 
 
@@ -124,26 +208,30 @@ def run_conditions(
     items: Sequence[tuple[str, dict]],
     out_dir: Path,
     parallel: Mapping[str, Any],
-    key_parts: Any,
+    *,
+    key_parts: Any = None,
+    job_options: Optional[Mapping[str, Any]] = None,
     on_record: Optional[Callable[[dict], None]] = None,
     desc: str = "conditions",
 ) -> list[dict]:
-    """Run ``job(**kwargs)`` for each ``(condition_id, kwargs)`` not already done; return all records in order.
+    """Run ``job(**kwargs, **job_options)`` for each ``(condition_id, kwargs)`` not already done; all records in order.
 
-    ``key_parts`` (the config that determines the results) enters every
-    record's fingerprint together with its kwargs and the package source.
+    A record's fingerprint hashes its ``kwargs``, ``key_parts`` (anything
+    else that determines the results, e.g. an input file's hash) and the
+    package's result-relevant source; ``job_options`` (values that cannot
+    change a result, such as a thread count) are passed to every job but are
+    not hashed. So ``kwargs`` must hold the result-relevant inputs only.
     """
     out_dir = Path(out_dir)
     out_dir.mkdir(parents=True, exist_ok=True)
+    options = dict(job_options or {})
     keys = {cid: fingerprint(key_parts, kwargs, source_fingerprint()) for cid, kwargs in items}
     done: dict[str, dict] = {}
     for cid, _ in items:
-        path = out_dir / f"{cid}.json"
-        if path.is_file():
-            record = json.loads(path.read_text())
-            if record.get("fingerprint") == keys[cid]:
-                done[cid] = record
-    todo = [(cid, kwargs) for cid, kwargs in items if cid not in done]
+        record = _reusable_record(out_dir / f"{cid}.json", keys[cid])
+        if record is not None:
+            done[cid] = record
+    todo = [(cid, {**kwargs, **options}) for cid, kwargs in items if cid not in done]
     bar = tqdm(total=len(items), initial=len(done), desc=desc, disable=not progress_enabled())
     if todo:
         with joblib_backend(parallel) as n_jobs:

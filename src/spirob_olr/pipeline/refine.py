@@ -8,11 +8,11 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from ..conditions import TaskCondition
-from .jobs import refine_job, condition_seed, result_key
+from .jobs import identity_seed, refine_job, result_config
 from .parallel import run_conditions
-from .settings import setting_salt, task_profile
+from .settings import task_profile
 
-__all__ = ["refine_conditions", "refine_summary", "timing_summary"]
+__all__ = ["refine_conditions", "refine_seed", "refine_summary", "timing_summary"]
 
 
 def refine_conditions(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition], starts: np.ndarray,
@@ -28,18 +28,26 @@ def refine_conditions(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition
     directly, without refinement. ``method`` and ``method_options`` pick
     another refiner (see :func:`~spirob_olr.pipeline.jobs.refine_job`); the
     optimizer seeds are those of the CMA-ES run of the same setting, so
-    methods are compared on paired seeds.
+    methods are compared on paired seeds; a seed comes from the condition's
+    identity (:func:`~spirob_olr.pipeline.jobs.identity_seed`), so refining
+    one condition alone, a subset or the set in pieces gives the same records.
     """
-    budget = task_profile(cfg, setting)["refine_budget"]
-    items = [(c.condition_id, {"cfg": dict(cfg), "condition": c.to_dict(), "budget": budget,
-                               "seed": condition_seed(cfg["seed"], 2 * setting_salt(setting) + 1, i),
+    budget, relevant = task_profile(cfg, setting)["refine_budget"], result_config(cfg)
+    items = [(c.condition_id, {"cfg": relevant, "condition": c.to_dict(), "budget": budget,
+                               "seed": refine_seed(cfg, setting, c.condition_id),
                                "stop_on_success": stop_on_success, "x0": np.asarray(starts[i], dtype=float).tolist(),
                                "cost_overrides": dict(cost_overrides or {}),
                                **({} if method == "cmaes" else {"method": method,
                                                                 "method_options": dict(method_options or {})})})
              for i, c in enumerate(conditions)]
-    return run_conditions(refine_job, items, out_dir, cfg["parallel"], result_key(cfg), on_record,
+    return run_conditions(refine_job, items, out_dir, cfg["parallel"],
+                          job_options={"nthread": int(cfg["parallel"]["nthread"])}, on_record=on_record,
                           desc=f"{method} {setting}")
+
+
+def refine_seed(cfg: Mapping[str, Any], setting: str, condition_id: str) -> int:
+    """The optimizer seed of test condition ``condition_id`` of ``setting`` (shared by every refiner: paired)."""
+    return identity_seed(cfg["seed"], f"refine/{setting}", condition_id)
 
 
 def refine_summary(records: Sequence[dict]) -> dict[str, Any]:
