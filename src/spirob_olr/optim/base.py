@@ -19,6 +19,7 @@ from tqdm.auto import tqdm
 
 from ..actuation import ParamBounds
 from ..problem import Evaluation, FunctionProblem, Problem
+from ..progress import ProgressLog
 
 __all__ = ["RefineResult", "BudgetedObjective", "BudgetExhausted", "progress_enabled"]
 
@@ -89,6 +90,8 @@ class BudgetedObjective:
         self.best_cost, self.best_x, self.best_outcome = np.inf, None, {}
         self.success_x, self.evals_to_success = None, None
         self._bar = tqdm(total=self.budget, desc=desc or "rollouts", leave=False, disable=not progress_enabled())
+        # off a terminal (logs, CI, tests): a plain line at most every 30 s, so a long search is not silent
+        self._log = ProgressLog(self.budget, f"{desc or 'rollouts'} (rollouts)", min_interval_s=30.0)
 
     def to_params(self, z: np.ndarray) -> np.ndarray:
         z = np.clip(np.asarray(z, dtype=float), 0.0, 1.0)
@@ -135,6 +138,7 @@ class BudgetedObjective:
             self.evals_to_success = start + int(hits[0]) + 1
             self.success_x = params[hits[0]].copy()
         self._bar.update(len(params))
+        self._log.update(len(params), success=int(np.count_nonzero(ev.success)))
         self._bar.set_postfix(best=f"{self.best_cost:.3f}", success=self.evals_to_success is not None)
 
     def result(self, generations: list) -> RefineResult:
