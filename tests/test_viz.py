@@ -107,7 +107,7 @@ def test_grasp_map_draws_every_condition_coloured_by_outcome(reach, units):
     assert outline[:, 1].max() == pytest.approx(units.total_length)  # the tip of the straight robot
     assert outline[:, 0].max() == pytest.approx(0.5 * units.width_proximal[0])  # base width
     assert len(by_gid(ax.collections, "reach")) == 1
-    assert "5/7 success" in ax.get_title()
+    assert "5/7 verified success" in ax.get_title()
 
 
 def test_throw_map_draws_one_arrow_per_release_along_its_velocity(reach, units):

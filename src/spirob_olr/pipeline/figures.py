@@ -52,7 +52,7 @@ def report_figures(cfg: Mapping[str, Any], records: Mapping[str, Mapping[str, Se
         is_throw = cfg["settings"][setting]["task"] == "throw"
         velocity = release_velocities(factory, recs) if is_throw else None
         fig = plot_workspace_map(recs, reach, scene.design.units(), velocity, train.get(setting),
-                                 title=f"{setting}: {sum(r['success'] for r in recs)}/{len(recs)} success")
+                                 title=f"{setting}: {sum(r['success'] for r in recs)}/{len(recs)} verified success")
         paths[f"workspace_{setting}"] = save_figure(fig, out_dir / f"workspace_{setting}.png")
         chosen = pick_record(recs, success=True if any(r["success"] for r in recs) else None)
         replays.append(replay_record(factory, chosen, label=setting))

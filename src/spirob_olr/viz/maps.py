@@ -104,7 +104,7 @@ def draw_workspace_map(ax, records: Sequence[Mapping], reach: ReachMap, units: U
         replay.release_velocities); only for throw records. Arrows start at
         the object start; the median speed is drawn ``arrow_m`` metres long.
     train: optional training conditions, drawn as small black dots.
-    title: default "<task>: k/n success (r %)".
+    title: default "<task>: k/n verified success (r %)" (the records' verdicts).
     """
     records = check_records(records, "draw_workspace_map", ("condition", "success"))
     conds = [record_condition(r) for r in records]
@@ -122,7 +122,7 @@ def draw_workspace_map(ax, records: Sequence[Mapping], reach: ReachMap, units: U
     if train:
         txy = np.array([[c.object_x_m, c.object_z_m] for c in train])
         ax.scatter(*txy.T, c="black", s=6, marker=".", label=f"train ({len(txy)})", gid="train", zorder=2)
-    ax.scatter(*xy[ok].reshape(-1, 2).T, c=SUCCESS_COLOR, s=18, marker="o", label=f"success ({ok.sum()})",
+    ax.scatter(*xy[ok].reshape(-1, 2).T, c=SUCCESS_COLOR, s=18, marker="o", label=f"verified success ({ok.sum()})",
                gid="success", zorder=4)
     ax.scatter(*xy[~ok].reshape(-1, 2).T, c=FAILURE_COLOR, s=28, marker="x", label=f"failure ({(~ok).sum()})",
                gid="failure", zorder=5)
@@ -131,7 +131,7 @@ def draw_workspace_map(ax, records: Sequence[Mapping], reach: ReachMap, units: U
             _draw_release_arrows(ax, xy, ok, v, arrow_m)
         _draw_desired(ax, conds)
     task = "throw" if is_throw else "grasp"
-    ax.set_title(title or f"{task}: {ok.sum()}/{len(ok)} success ({100 * ok.mean():.1f} %)", fontsize=10)
+    ax.set_title(title or f"{task}: {ok.sum()}/{len(ok)} verified success ({100 * ok.mean():.1f} %)", fontsize=10)
     ax.set_aspect("equal")
     ax.set_xlabel("$P_{o,x}(0)$ (m)")
     ax.set_ylabel("$P_{o,z}(0)$ (m)")
@@ -160,7 +160,7 @@ def plot_workspace_maps(settings: Mapping[str, Sequence[Mapping]], reach: ReachM
     settings: setting name (e.g. "grasp", "throw135") -> its records.
     release_velocity: setting name -> (n, 2) m/s (throw settings; missing = no arrows).
     train: setting name -> training conditions (optional).
-    Panel titles are "<setting>: k/n success (r %)".
+    Panel titles are "<setting>: k/n verified success (r %)".
     """
     if not settings:
         raise ValueError("plot_workspace_maps: no settings given; pass {setting name: records}")
@@ -172,7 +172,7 @@ def plot_workspace_maps(settings: Mapping[str, Sequence[Mapping]], reach: ReachM
         recs = check_records(settings[name], f"plot_workspace_maps[{name!r}]", ("condition", "success"))
         ok = np.array([bool(r["success"]) for r in recs])
         draw_workspace_map(ax, recs, reach, units, (release_velocity or {}).get(name), (train or {}).get(name),
-                           f"{name}: {ok.sum()}/{len(ok)} success ({100 * ok.mean():.1f} %)", arrow_m)
+                           f"{name}: {ok.sum()}/{len(ok)} verified success ({100 * ok.mean():.1f} %)", arrow_m)
     for ax in list(axes.flat)[len(names):]:
         ax.set_visible(False)
     fig.tight_layout()

@@ -32,8 +32,9 @@ class Replay:
     """One record's kept ``p`` rolled out again.
 
     label: panel label; condition: the record's condition; success: the
-    recorded success flag (the pipeline's verdict, possibly confirmed at a
-    finer timestep, so it is not re-judged here); traj: the rollout, a batch
+    record's verified success flag (the pipeline judged it with the re-check
+    at the finer timestep, the rule of :mod:`spirob_olr.verdict`; not
+    re-judged here, which would cost the re-check again); traj: the rollout, a batch
     of one; release_index: step of t_rel^+ (first contact-free state after
     the last contact), -1 for a grasp, no release or a diverged rollout;
     object_radius_m: object radius of the scene (m); horizon_s: T (s).

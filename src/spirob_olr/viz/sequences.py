@@ -93,7 +93,7 @@ def _draw_frame(ax, r: Replay, k: int) -> None:
 
 def _row_label(r: Replay) -> str:
     c = r.condition
-    outcome = "success" if r.success else "failure"
+    outcome = "verified success" if r.success else "failure"
     return f"{r.label}\n({c.object_x_m:+.3f}, {c.object_z_m:+.3f}) m\n{outcome}"
 
 
@@ -104,7 +104,7 @@ def plot_execution_sequences(replays: Sequence[Replay], fractions: Sequence[floa
     Every panel shares the same axis limits (:func:`sequence_limits`) and
     equal aspect, so frames compare at one scale. ``panel_in``: panel size in
     inches. Row labels (left) name the replay, its object start and the
-    recorded outcome (green = success, red = failure).
+    recorded verdict (green = verified success, red = failure).
     """
     replays = _check_replays(replays, "plot_execution_sequences")
     f = _check_fractions(fractions)
