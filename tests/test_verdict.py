@@ -38,11 +38,11 @@ def _judge_false(call: ast.Call) -> bool:
     return any(isinstance(a, ast.Constant) and a.value is False for a in args)
 
 
-def success_deciders() -> list[str]:
-    """'module:line what' for every call outside DECIDERS that computes a success flag itself."""
+def success_deciders(package: Path = PACKAGE) -> list[str]:
+    """'module:line what' for every call in ``package`` outside DECIDERS that computes a success flag itself."""
     found = []
-    for path in sorted(PACKAGE.rglob("*.py")):
-        rel = path.relative_to(PACKAGE).as_posix()
+    for path in sorted(package.rglob("*.py")):
+        rel = path.relative_to(package).as_posix()
         if rel in DECIDERS:
             continue
         for node in ast.walk(ast.parse(path.read_text(), str(path))):
@@ -55,28 +55,27 @@ def success_deciders() -> list[str]:
             elif name == "score" and isinstance(f, ast.Attribute) and not _judge_false(node):
                 found.append(f"{rel}:{node.lineno} .score() with the success test")
             elif (name == "evaluate" and isinstance(f, ast.Attribute) and rel not in SEARCHERS
-                  and not _judge_false(node) and isinstance(f.value, ast.Name) and "problem" in f.value.id):
-                found.append(f"{rel}:{node.lineno} {f.value.id}.evaluate() with the success test")
-    return found
+                  and not _judge_false(node)):
+                found.append(f"{rel}:{node.lineno} {ast.unparse(f.value)}.evaluate() with the success test")
+    return sorted(found)
 
 
 def test_no_module_decides_success_another_way():
     assert success_deciders() == []
 
 
-def test_the_deciders_check_sees_a_second_verdict(tmp_path, monkeypatch):
+def test_the_deciders_check_sees_a_second_verdict(tmp_path):
     """The check is not vacuous: a module that re-scores a kept p with the success test is reported."""
-    import spirob_olr
-
     fake = tmp_path / "spirob_olr"
     fake.mkdir()
-    (fake / "rogue.py").write_text("def f(problem, traj, p):\n    a = problem.score(traj)\n"
-                                   "    b = problem.evaluate(p[None])\n    c = problem.score(traj, judge=False)\n"
-                                   "    return a, b, c\n")
-    monkeypatch.setattr(__import__(__name__), "PACKAGE", fake)
-    assert success_deciders() == ["rogue.py:2 .score() with the success test",
-                                  "rogue.py:3 problem.evaluate() with the success test"]
-    assert spirob_olr  # the real package is untouched
+    (fake / "rogue.py").write_text("def f(self, problem, traj, p):\n    a = problem.score(traj)\n"
+                                   "    b = self.problem.evaluate(p[None], judge=True)\n"
+                                   "    c = problem.score(traj, judge=False), problem.evaluate(p, False)\n"
+                                   "    d = grasp_success(problem.engine, traj, None)\n"
+                                   "    return a, b, c, d\n")
+    assert success_deciders(fake) == ["rogue.py:2 .score() with the success test",
+                                  "rogue.py:3 self.problem.evaluate() with the success test",
+                                  "rogue.py:5 grasp_success()"]
 
 
 @pytest.fixture(scope="module")
