@@ -223,6 +223,7 @@ stages:
   report:
     cmd: python stages/report.py
     deps: [stages/report.py, src/spirob_olr/pipeline/report.py, src/spirob_olr/pipeline/figures.py, src/spirob_olr/viz,
+           src/spirob_olr/pipeline/provenance.py,
            metrics/conditions.json, metrics/experts, metrics/warmstart.json, metrics/warmstart_history.json,
            metrics/refine, metrics/baselines, metrics/ablations, data/conditions, results/refine_eval,
            results/ablations]
@@ -239,6 +240,7 @@ stages:
     cmd: python stages/hardware_run.py
     deps:
       - stages/hardware_run.py
+      - src/spirob_olr/pipeline/provenance.py
       - results/refine_eval   # reads <setting>/cmaes; a setting the profile does not run is skipped
       - src/spirob_olr/hardware
       - src/spirob_olr/viz/video.py

@@ -12,7 +12,6 @@ logs no MLflow run): a trial run outside the pipeline.
 
 import argparse
 import contextlib
-import json
 import time
 from pathlib import Path
 
@@ -20,6 +19,8 @@ from common import ROOT, load_params, log_metrics, stage_run, write_json
 
 from spirob_olr.hardware.pipeline import hardware_summary, run_hardware_protocol
 from spirob_olr.hardware.report import hardware_report
+from spirob_olr.pipeline.parallel import read_record
+from spirob_olr.pipeline.provenance import provenance_header, stamp
 
 SETTINGS = ("grasp", "throw135", "throw45", "throw90")
 
@@ -34,7 +35,7 @@ def read_setting_records(records_root: Path, settings) -> tuple[dict, dict]:
             skipped[setting] = f"no records in {where}"
             print(f"hardware_run: skipping {setting}: {skipped[setting]}")
             continue
-        records[setting] = [json.loads(f.read_text()) for f in files]
+        records[setting] = [read_record(f) for f in files]  # verified: a damaged record is an error naming it
     return records, skipped
 
 
@@ -56,8 +57,9 @@ def main() -> None:
         write_json(out / "metrics" / "timing" / "hardware.json",
                    {"total_wall_time_s": time.perf_counter() - start, "trials": timing})
         (out / "reports").mkdir(parents=True, exist_ok=True)
-        (out / "reports" / "hardware.md").write_text(
-            hardware_report(metrics, results, hardware_summary(cfg), metrics.get("real")))
+        (out / "reports" / "hardware.md").write_text(stamp(
+            hardware_report(metrics, results, hardware_summary(cfg), metrics.get("real")),
+            provenance_header(ROOT, cfg, "hardware_run")))
         if tracked:
             log_metrics({"sim_successes": metrics["sim_successes"], "video_successes": metrics["video_successes"],
                          "n_trials": metrics["n_trials"]})

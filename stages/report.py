@@ -6,6 +6,7 @@ from common import ROOT, load_params, read_conditions, read_json, write_json
 from spirob_olr.conditions import ReachMap
 from spirob_olr.pipeline.figures import anytime_rows, report_figures
 from spirob_olr.pipeline.parallel import read_records
+from spirob_olr.pipeline.provenance import provenance_header, stamp
 from spirob_olr.pipeline.refine import refine_summary, timing_summary
 from spirob_olr.pipeline.report import comparisons_report, grasp_report, throw_report
 
@@ -102,10 +103,11 @@ def main() -> None:
         {name: summary(r) for name, r in ablated.items()},
         {s: prof[cfg["settings"][s]["task"]]["refine_budget"] for s in settings}, train_timing.get("train_time_s"))
     texts["comparisons"] += figures_section("comparisons", paths, [])
-    (ROOT / "reports" / "comparisons.md").write_text(texts["comparisons"])
+    header = provenance_header(ROOT, cfg, "report")  # config, code, and whether the inputs were stale
+    (ROOT / "reports" / "comparisons.md").write_text(stamp(texts["comparisons"], header))
     for task in ("grasp", "throw"):  # a report of a task the profile does not run says so
         text = texts.get(task, f"# {task}\n\nThe `{cfg['profile']['name']}` profile runs no {task} setting.\n")
-        (ROOT / "reports" / f"{task}.md").write_text(text)
+        (ROOT / "reports" / f"{task}.md").write_text(stamp(text, header))
 
 
 if __name__ == "__main__":
