@@ -36,6 +36,8 @@ def no_engine(monkeypatch):
     (["profile=nope"], ["profile=nope", "paper, quick, smoke"]),
     (["optimizer.budgetx=3"], ["optimizer.budgetx=3", "no such config key", "optimizer.budget,"]),
     (["sim.timestep_s=fast"], ["sim.timestep_s", "'fast'", "Float"]),
+    (["task=throw", "v_min=-1"], ["v_min (task.v_min_mps)", "-1.0", ">= 0"]),
+    (["success.verify_timestep_divisor=0"], ["success.verify_timestep_divisor", "positive integer", "got 0"]),
     (["--bogus"], ["--bogus", "key=value"]),
 ])
 def test_bad_solve_input_is_one_line_and_exit_2_before_any_work(overrides, expected, no_engine, capsys, tmp_path):

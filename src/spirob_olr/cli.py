@@ -137,7 +137,7 @@ def check_solve_inputs(cfg: dict[str, Any]):
     the workspace box (``workspace``), within the robot's length of its base, and clear of the robot at rest;
     the reach map proper needs the simulator (its probe rollouts) and is the pipeline's sampling check.
     """
-    from .conditions import overlaps_rest_pose
+    from .conditions import ConditionError, overlaps_rest_pose
     from .config import condition_from_cfg, scene_from_cfg, workspace_from_cfg
     from .pipeline.checks import check_config
 
@@ -160,7 +160,12 @@ def check_solve_inputs(cfg: dict[str, Any]):
     if overlaps_rest_pose(scene.design.units(), x, z, scene.object.radius_m):
         raise InputError(f"object.x, object.z (solve.x_m, solve.z_m)=({x}, {z}) m: the object overlaps the "
                          f"robot at rest; allowed: at least its radius + 5 mm clear of the body")
-    return condition_from_cfg(cfg, x, z)
+    try:
+        return condition_from_cfg(cfg, x, z)
+    except ConditionError as err:  # named by its field: name the command-line key too
+        field = str(err).split(" ", 1)[0].split("=", 1)[0]
+        key = {"v_min_mps": "v_min (task.v_min_mps)", "direction_deg": "direction_deg (task.direction_deg)"}.get(field)
+        raise InputError(f"{key}: {err}" if key else str(err)) from None
 
 
 def cmd_solve(args, cfg) -> int:

@@ -55,6 +55,14 @@ def check_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
         raise ConfigError(f"parallel.nthread must be >= 1 and parallel.n_jobs != 0, got {cfg['parallel']}")
     if cfg["horizon_s"] <= 0:
         raise ConfigError(f"horizon_s must be positive, got {cfg['horizon_s']}")
+    success = cfg["success"]  # the Problem's own success settings (checked there too, but only after set-up)
+    if success["verify_timestep_divisor"] < 1:
+        raise ConfigError(f"success.verify_timestep_divisor must be a positive integer (1 = no re-check), "
+                          f"got {success['verify_timestep_divisor']}")
+    if not 0.0 <= success["min_hold_fraction"] <= 1.0:
+        raise ConfigError(f"success.min_hold_fraction must lie in [0, 1], got {success['min_hold_fraction']}")
+    if not success["max_direction_error_deg"] > 0:
+        raise ConfigError(f"success.max_direction_error_deg must be positive, got {success['max_direction_error_deg']}")
     scene = scene_from_cfg(cfg)  # each constructor names its bad value
     weights_from_cfg(cfg), bounds_from_cfg(cfg), grasp_spec_from_cfg(cfg), cmaes_from_cfg(cfg)
     ws = workspace_from_cfg(cfg)
