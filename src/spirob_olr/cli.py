@@ -7,7 +7,7 @@ options, e.g. ``spirob-olr model --out robot.xml robot.length_m=0.3``.
 Exit status: 0 done (for ``solve``: a verified success); 2 bad input (one line
 naming the key, the value and what is allowed, before any work; the traceback
 only with ``--verbose`` or ``HYDRA_FULL_ERROR=1``); 3 ``solve`` found no
-verified success within its budget; 1 any other failure.
+verified success within its budget; 1 ``simulate``'s rollout diverged.
 """
 
 from __future__ import annotations
@@ -236,7 +236,7 @@ def build_parser() -> argparse.ArgumentParser:
                        description="Solve one condition from the neutral start. Overrides: task=grasp|throw, "
                                    "object.x=, object.z= (m), direction_deg=, v_min= (m/s), budget=, seed=, "
                                    "or any config key. Exit status: 0 verified success (it passes the success "
-                                   "test at the timestep and at timestep / success.verify_timestep_divisor), "
+                                   "test at sim.timestep_s and at sim.timestep_s / success.verify_timestep_divisor), "
                                    f"{EXIT_NO_SUCCESS} no verified success within the budget, {EXIT_BAD_INPUT} "
                                    "bad input (object outside the workspace or reach, bad budget, unknown key "
                                    "or option, wrong type), checked before any work.")
