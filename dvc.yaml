@@ -11,7 +11,7 @@
 stages:
   build_model:
     cmd: python stages/build_model.py
-    deps: [stages/build_model.py, src/spirob_olr/robot]
+    deps: [stages/build_model.py, stages/common.py, src/spirob_olr/robot]
     params: [robot, object, sim]
     outs:
       - data/robot/spirob.xml: {cache: false}
@@ -19,8 +19,9 @@ stages:
 
   physics_check:
     cmd: python stages/physics_check.py
-    deps: [stages/physics_check.py, src/spirob_olr/robot, src/spirob_olr/sim, src/spirob_olr/pipeline/physics.py]
-    params: [robot, object, sim, horizon_s, parallel]
+    deps: [stages/physics_check.py, stages/common.py, src/spirob_olr/robot, src/spirob_olr/sim,
+           src/spirob_olr/pipeline/physics.py]
+    params: [robot, object, sim, horizon_s]
     metrics:
       - metrics/physics.json: {cache: false}
     outs:
@@ -28,9 +29,9 @@ stages:
 
   sample_conditions:
     cmd: python stages/sample_conditions.py
-    deps: [stages/sample_conditions.py, src/spirob_olr/conditions.py, src/spirob_olr/robot, src/spirob_olr/sim,
+    deps: [stages/sample_conditions.py, stages/common.py, src/spirob_olr/conditions.py, src/spirob_olr/robot, src/spirob_olr/sim,
            src/spirob_olr/pipeline/sampling.py, src/spirob_olr/pipeline/settings.py, src/spirob_olr/viz/workspace.py]
-    params: [robot, object, sim, workspace, settings, profile.settings, profile.grasp, profile.throw, parallel.nthread]
+    params: [robot, object, sim, workspace, settings, profile.settings, profile.grasp, profile.throw]
     outs:
       - data/conditions: {cache: false}
     metrics:
@@ -44,6 +45,7 @@ stages:
       cmd: python stages/generate_experts.py ${item}
       deps:
         - stages/generate_experts.py
+        - stages/common.py
         - data/conditions/${item}/train.json
         - src/spirob_olr/pipeline/experts.py
         - src/spirob_olr/robot
@@ -80,7 +82,7 @@ stages:
 
   train_warmstart:
     cmd: python stages/train_warmstart.py
-    deps: [stages/train_warmstart.py, data/experts, src/spirob_olr/learn, src/spirob_olr/pipeline/experts.py]
+    deps: [stages/train_warmstart.py, stages/common.py, data/experts, src/spirob_olr/learn, src/spirob_olr/pipeline/experts.py]
     params: [model, actuation, profile.settings]
     outs:
       - models/warmstart: {cache: false}
@@ -95,6 +97,7 @@ stages:
       cmd: python stages/refine_eval.py ${item}
       deps:
         - stages/refine_eval.py
+        - stages/common.py
         - data/conditions/${item}/test.json
         - models/warmstart
         - src/spirob_olr/learn
@@ -139,6 +142,7 @@ stages:
     cmd: python stages/refine_baseline.py ${item.method} ${item.setting}
     deps:
       - stages/refine_baseline.py
+      - stages/common.py
       - data/conditions/${item.setting}/test.json
       - data/experts
       - models/warmstart
@@ -184,6 +188,7 @@ stages:
       cmd: python stages/ablation.py ${item}
       deps:
         - stages/ablation.py
+        - stages/common.py
         - data/conditions/grasp/test.json
         - models/warmstart
         - src/spirob_olr/learn
@@ -222,8 +227,8 @@ stages:
 
   report:
     cmd: python stages/report.py
-    deps: [stages/report.py, src/spirob_olr/pipeline/report.py, src/spirob_olr/pipeline/figures.py, src/spirob_olr/viz,
-           src/spirob_olr/pipeline/provenance.py,
+    deps: [stages/report.py, stages/common.py, src/spirob_olr/pipeline/report.py, src/spirob_olr/pipeline/figures.py,
+           src/spirob_olr/viz,           src/spirob_olr/pipeline/provenance.py,
            metrics/conditions.json, metrics/experts, metrics/warmstart.json, metrics/warmstart_history.json,
            metrics/refine, metrics/baselines, metrics/ablations, data/conditions, results/refine_eval,
            results/ablations]
@@ -240,6 +245,7 @@ stages:
     cmd: python stages/hardware_run.py
     deps:
       - stages/hardware_run.py
+      - stages/common.py
       - src/spirob_olr/pipeline/provenance.py
       - results/refine_eval   # reads <setting>/cmaes; a setting the profile does not run is skipped
       - src/spirob_olr/hardware

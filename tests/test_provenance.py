@@ -50,7 +50,7 @@ def repo(tmp_path_factory, env):
     (root / "stages" / "a.py").write_text(A_PY)
     (root / "stages" / "report.py").write_text(REPORT_PY)
     (root / "input.txt").write_text("hello\n")
-    (root / "params.yaml").write_text("x: 1\n")
+    (root / "params.yaml").write_text("x: 1\ny: 5\n")  # no stage reads y
     (root / "dvc.yaml").write_text(yaml.safe_dump(DVC_YAML))
     git(["init", "-q"], root, env)
     run([sys.executable, "-m", "dvc", "init", "-q"], root, env)
@@ -67,7 +67,7 @@ def test_the_header_names_config_and_code_commit_and_a_clean_status(repo):
     root, code = repo
     text = (root / "report.md").read_text()
     assert text.startswith("# Report\n\n> Provenance: ")
-    assert f"config `{config_hash({'x': 1})}`" in text and f"commit `{code}`" in text
+    assert f"config `{config_hash({'x': 1, 'y': 5}, ['x'])}`" in text and f"commit `{code}`" in text
     assert "`dvc status` at generation: **clean**" in text and "HELLO" in text
 
 
@@ -86,9 +86,10 @@ def test_stale_inputs_and_uncommitted_code_are_named(repo, tmp_path, env):
     (clone / "input.txt").write_text("changed\n")  # stage a is now stale
     with open(clone / "stages" / "a.py", "a") as f:
         f.write("# edited\n")
-    header = provenance_header(clone, {"x": 1}, "report")
+    header = provenance_header(clone, {"x": 1, "y": 6}, "report")
     assert "**STALE**: `a`" in header and "+ uncommitted changes" in header
-    assert config_hash({"x": 2}) != config_hash({"x": 1})
+    assert f"config `{config_hash({'x': 1}, ['x'])}`" in header  # y: no stage reads it
+    assert config_hash({"x": 2}, ["x"]) != config_hash({"x": 1}, ["x"]) == config_hash({"x": 1, "y": 6}, ["x"])
 
 
 def test_stamp_puts_the_header_under_the_title():

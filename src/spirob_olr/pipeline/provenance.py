@@ -3,7 +3,9 @@
 The header is deterministic for a given repository state, so that a clean
 clone regenerates a committed report byte for byte. It names
 
-- a hash of the resolved config (params.yaml);
+- a hash of the config the report's numbers depend on: the params.yaml keys that dvc.yaml declares for the
+  report's stage and its upstream stages (a change there makes one of them stale; a change elsewhere, e.g.
+  to ``parallel`` or ``tracking``, changes neither the numbers nor the header);
 - the last commit that changed the code the report's numbers come from (the
   ``src/`` and ``stages/`` dependencies, in dvc.yaml, of the report's stage and
   of every stage upstream of it), not HEAD: committing the results afterwards
@@ -29,16 +31,27 @@ import yaml
 
 from .parallel import source_fingerprint
 
-__all__ = ["config_hash", "upstream_stages", "code_deps", "code_commit", "stale_upstream", "provenance_header",
-           "stamp"]
+__all__ = ["config_hash", "upstream_stages", "code_deps", "stage_params", "code_commit", "stale_upstream",
+           "provenance_header", "stamp"]
 
 CODE_PATHS = ("src/spirob_olr", "stages")
 """The code, when the stages' own dependencies cannot be listed."""
 
 
-def config_hash(cfg: Mapping[str, Any]) -> str:
-    """SHA-256 (12 hex digits) of the resolved config's canonical JSON (key order does not matter)."""
-    blob = json.dumps(cfg, sort_keys=True, default=str, separators=(",", ":")).encode()
+def _lookup(cfg: Mapping[str, Any], dotted: str) -> Any:
+    node: Any = cfg
+    for key in dotted.split("."):
+        if not isinstance(node, Mapping) or key not in node:
+            return None
+        node = node[key]
+    return node
+
+
+def config_hash(cfg: Mapping[str, Any], keys: Optional[Sequence[str]] = None) -> str:
+    """SHA-256 (12 hex digits) of the canonical JSON of ``cfg`` (key order does not matter), or of only its
+    dotted ``keys`` (e.g. ``["robot", "profile.grasp"]``) when given."""
+    data = cfg if keys is None else {key: _lookup(cfg, key) for key in sorted(set(keys))}
+    blob = json.dumps(data, sort_keys=True, default=str, separators=(",", ":")).encode()
     return hashlib.sha256(blob).hexdigest()[:12]
 
 
@@ -63,16 +76,30 @@ def upstream_stages(root: Path, stage: str) -> Optional[list[str]]:
     return [name for name in re.findall(r'^"([^"]+)";$', dag, flags=re.M) if name != stage]
 
 
-def code_deps(root: Path, stages: Sequence[str]) -> list[str]:
-    """The ``src/`` and ``stages/`` dependencies that dvc.yaml lists for ``stages`` ("name" or "name@item")."""
+def _definitions(root: Path, stages: Sequence[str]) -> list[dict]:
+    """The dvc.yaml definitions of ``stages`` ("name", or "name@item" of a foreach / matrix stage)."""
     spec = yaml.safe_load((Path(root) / "dvc.yaml").read_text())["stages"]
-    paths = set()
+    out = []
     for name in stages:
         definition = spec[name.split("@")[0]]
-        for dep in definition.get("do", definition).get("deps", []):
-            if isinstance(dep, str) and dep.startswith(("src/", "stages/")) and "${" not in dep:
-                paths.add(dep)
-    return sorted(paths)
+        out.append(definition.get("do", definition))
+    return out
+
+
+def code_deps(root: Path, stages: Sequence[str]) -> list[str]:
+    """The ``src/`` and ``stages/`` dependencies that dvc.yaml lists for ``stages``."""
+    return sorted({dep for definition in _definitions(root, stages) for dep in definition.get("deps", [])
+                   if isinstance(dep, str) and dep.startswith(("src/", "stages/")) and "${" not in dep})
+
+
+def stage_params(root: Path, stages: Sequence[str]) -> list[str]:
+    """The params.yaml keys that dvc.yaml declares for ``stages``; ``settings.${item}`` counts as ``settings``."""
+    keys = set()
+    for definition in _definitions(root, stages):
+        for key in definition.get("params", []):
+            if isinstance(key, str):
+                keys.add(key.split(".${")[0])
+    return sorted(keys)
 
 
 def code_commit(root: Path, paths: Sequence[str] = CODE_PATHS) -> str:
@@ -103,6 +130,7 @@ def provenance_header(root: Path, cfg: Mapping[str, Any], stage: str) -> str:
     upstream = upstream_stages(root, stage)
     stale = None if upstream is None else stale_upstream(root, upstream)
     paths = CODE_PATHS if upstream is None else code_deps(root, [stage, *upstream])
+    keys = None if upstream is None else stage_params(root, [stage, *upstream])
     if stale is None:
         status = "**unknown** (`dvc status` could not run)"
     elif not stale:
@@ -110,9 +138,9 @@ def provenance_header(root: Path, cfg: Mapping[str, Any], stage: str) -> str:
     else:
         status = (f"**STALE**: {', '.join(f'`{s}`' for s in stale)} had changed code, config or inputs; these "
                   "numbers do not describe the current code and config (rerun `dvc repro`)")
-    return (f"> Provenance: config `{config_hash(cfg)}` (hash of params.yaml), code at commit "
-            f"`{code_commit(root, paths)}`, result source `{source_fingerprint()}`; `dvc status` at generation: "
-            f"{status}.\n\n")
+    return (f"> Provenance: config `{config_hash(cfg, keys)}` (hash of the params.yaml keys it depends on), code "
+            f"at commit `{code_commit(root, paths)}`, result source `{source_fingerprint()}`; `dvc status` at "
+            f"generation: {status}.\n\n")
 
 
 def stamp(markdown: str, header: str) -> str:
