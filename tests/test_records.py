@@ -143,6 +143,15 @@ def test_a_setting_that_cannot_change_a_result_reuses_every_record(cfg, starts, 
     assert again == refined[1]  # wall times included: nothing was rerun
 
 
+def test_experts_are_reused_when_every_neutral_setting_changes_at_once(cfg, tmp_path):
+    first = generate_experts(cfg, CONDITIONS[:1], tmp_path, "grasp")
+    before, other = mtimes(tmp_path), cfg
+    for key in neutral_keys():
+        other = with_value(other, key, changed(lookup(other, key)))
+    assert generate_experts(other, CONDITIONS[:1], tmp_path, "grasp") == first
+    assert mtimes(tmp_path) == before
+
+
 def test_a_result_relevant_change_recomputes(cfg, starts, refined, tmp_path):
     directory = copy_of(refined[0], tmp_path)
     before = mtimes(directory)
