@@ -249,6 +249,7 @@ stages:
       - src/spirob_olr/pipeline/provenance.py
       - results/refine_eval   # reads <setting>/cmaes; a setting the profile does not run is skipped
       - src/spirob_olr/hardware
+      - src/spirob_olr/verdict.py
       - src/spirob_olr/viz/video.py
       - src/spirob_olr/robot
       - src/spirob_olr/sim

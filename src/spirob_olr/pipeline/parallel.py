@@ -52,9 +52,11 @@ def fingerprint(*parts: Any) -> str:
 
 
 # Parts of the package that never change a per-condition result: editing a
-# figure, the CLI, the report text or the hardware tools keeps the results.
-RESULT_NEUTRAL_SOURCES = ("viz/", "hardware/", "cli.py", "tracking.py", "schema.py", "pipeline/report.py",
-                          "pipeline/figures.py", "pipeline/provenance.py")
+# figure, the CLI, the report text, progress lines, stop handling or the
+# hardware tools keeps the results.
+RESULT_NEUTRAL_SOURCES = ("viz/", "hardware/", "cli.py", "tracking.py", "schema.py", "progress.py",
+                          "pipeline/report.py", "pipeline/figures.py", "pipeline/provenance.py",
+                          "pipeline/stopping.py", "pipeline/solve.py")
 
 
 @functools.lru_cache(maxsize=1)
