@@ -1,6 +1,6 @@
 """DVC stage: the configured spiral design -> MJCF scene and unit table."""
 
-from common import ROOT, load_params, write_json
+from common import ROOT, load_params, stage_run, write_json
 
 from spirob_olr.config import scene_from_cfg
 from spirob_olr.robot import build_scene
@@ -8,17 +8,18 @@ from spirob_olr.robot import build_scene
 
 def main() -> None:
     params = load_params()
-    scene = scene_from_cfg(params)
-    out = ROOT / "data" / "robot"
-    out.mkdir(parents=True, exist_ok=True)
-    (out / "spirob.xml").write_text(build_scene(scene))
-    units = scene.design.units()
-    write_json(out / "units.json", {
-        "b": units.b, "a_m": units.a, "theta0_rad": units.theta0, "delta_theta_rad": units.delta_theta,
-        "gamma": units.gamma, "length_m": units.length.tolist(),
-        "width_proximal_m": units.width_proximal.tolist(), "hole_offset_m": units.hole_offset.tolist(),
-        "mass_kg": units.mass.tolist(), "stiffness_nm_per_rad": units.stiffness.tolist(),
-    })
+    with stage_run(params, "build_model", outputs=[ROOT / "data" / "robot"]):
+        scene = scene_from_cfg(params)
+        out = ROOT / "data" / "robot"
+        out.mkdir(parents=True, exist_ok=True)
+        (out / "spirob.xml").write_text(build_scene(scene))
+        units = scene.design.units()
+        write_json(out / "units.json", {
+            "b": units.b, "a_m": units.a, "theta0_rad": units.theta0, "delta_theta_rad": units.delta_theta,
+            "gamma": units.gamma, "length_m": units.length.tolist(),
+            "width_proximal_m": units.width_proximal.tolist(), "hole_offset_m": units.hole_offset.tolist(),
+            "mass_kg": units.mass.tolist(), "stiffness_nm_per_rad": units.stiffness.tolist(),
+        })
 
 
 if __name__ == "__main__":

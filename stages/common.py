@@ -1,20 +1,26 @@
-"""Shared helpers of the thin DVC stage scripts: validated params, paths, JSON."""
+"""Shared helpers of the thin DVC stage scripts: validated params, paths, JSON, the MLflow stage run.
+
+Importing this module arms the clean stop (``spirob_olr.pipeline.stopping``): SIGTERM / SIGINT end
+the stage and its workers within seconds, and the stage dies with the ``dvc repro`` that runs it.
+"""
 
 from __future__ import annotations
 
 import contextlib
 import json
 from pathlib import Path
-from typing import Any
+from typing import Any, Iterable
 
 import yaml
 
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.pipeline.checks import check_config
 from spirob_olr.pipeline.parallel import read_records, write_json_atomic
-from spirob_olr.tracking import configure, log_outputs, start_stage_run, tracking_uri
+from spirob_olr.pipeline.stopping import arm_clean_stop
+from spirob_olr.tracking import configure, git_commit, log_outputs, nested_run, start_stage_run, tracking_uri
 
 ROOT = Path(__file__).resolve().parents[1]
+arm_clean_stop()  # every stage script imports this module first
 
 
 def load_params(path: Path = ROOT / "params.yaml") -> dict[str, Any]:
@@ -54,6 +60,11 @@ def nn_starts(conditions: list[TaskCondition]):
     return WarmStartModel.load(ROOT / "models" / "warmstart").predict(np.stack([c.xi for c in conditions]))
 
 
+def metric_files(relative: str) -> list[Path]:
+    """metrics/<relative>.json and its wall times metrics/timing/<relative>.json."""
+    return [ROOT / "metrics" / f"{relative}.json", ROOT / "metrics" / "timing" / f"{relative}.json"]
+
+
 def write_refine_metrics(relative: str, records: list[dict]) -> None:
     """refine_summary to metrics/<relative>.json, timing_summary to metrics/timing/<relative>.json; logged too."""
     from spirob_olr.pipeline.refine import refine_summary, timing_summary
@@ -65,12 +76,23 @@ def write_refine_metrics(relative: str, records: list[dict]) -> None:
 
 
 @contextlib.contextmanager
-def stage_run(cfg: dict, stage: str, sections: tuple[str, ...]):
-    """An MLflow run for this stage in the configured SQLite store, with the named config sections as params."""
+def stage_run(cfg: dict, stage: str, outputs: Iterable[Path] = ()):
+    """The MLflow run of this stage in the configured SQLite store.
+
+    It holds the whole resolved config (flattened params, and ``config/params.yaml`` as an
+    artifact), the git commit (tags ``git_commit``, ``git_dirty``) and, once the block finished,
+    the ``outputs`` (files or folders: metrics, reports, figures, models) as artifacts under their
+    repository-relative folder. A stopped stage ends KILLED, a failed one FAILED.
+    """
+    import mlflow
+
     configure(tracking_uri(ROOT / cfg["tracking"]["store"]), cfg["tracking"]["experiment"])
-    params = {name: cfg[name] for name in sections}
-    with start_stage_run(stage, params, tags={"profile": cfg["profile"]["name"]}) as run:
+    with start_stage_run(stage, cfg, tags={"profile": cfg["profile"]["name"], **git_commit(ROOT)}) as run:
+        mlflow.log_text(yaml.safe_dump(cfg, sort_keys=False), "config/params.yaml")
         yield run
+        for path in map(Path, outputs):
+            folder = path.parent.relative_to(ROOT).as_posix() if path.is_relative_to(ROOT) else None
+            log_outputs(artifacts=[path], artifact_path=folder if folder != "." else None)
 
 
 def log_metrics(metrics: dict, step: int | None = None) -> None:
@@ -79,13 +101,17 @@ def log_metrics(metrics: dict, step: int | None = None) -> None:
                 step=step)
 
 
+CONDITION_METRICS = ("success", "evaluations", "evals_to_success", "best_cost", "start_cost", "start_success",
+                     "wall_time_s")
+
+
 def log_condition_run(record: dict) -> None:
-    """A nested MLflow run per finished condition."""
+    """A nested MLflow run per finished condition: its identity as params, its outcome as metrics,
+    the record itself as ``record.json``."""
     import mlflow
 
-    with mlflow.start_run(run_name=record["condition_id"], nested=True):
-        mlflow.log_params({f"xi.{i}": v for i, v in enumerate(record["xi"])})
-        log_metrics({"success": record["success"], "evaluations": record["evaluations"],
-                     "evals_to_success": record["evals_to_success"], "best_cost": record["best_cost"],
-                     "start_cost": record["start_cost"], "start_success": record["start_success"],
-                     "wall_time_s": record["wall_time_s"]})
+    params = {"condition_id": record["condition_id"], "method": record.get("method"), "budget": record.get("budget"),
+              "seed": record.get("seed"), "xi": dict(enumerate(record["xi"]))}
+    with nested_run(record["condition_id"], params, tags={"condition_id": record["condition_id"]}):
+        log_metrics({k: record.get(k) for k in CONDITION_METRICS})
+        mlflow.log_dict(record, "record.json")

@@ -3,7 +3,8 @@
 import sys
 
 import numpy as np
-from common import ROOT, load_params, log_condition_run, log_metrics, read_conditions, stage_run, write_json
+from common import (ROOT, load_params, log_condition_run, log_metrics, metric_files, read_conditions, stage_run,
+                    write_json)
 
 from spirob_olr.pipeline.experts import generate_experts, summarize
 
@@ -11,7 +12,7 @@ from spirob_olr.pipeline.experts import generate_experts, summarize
 def main(setting: str) -> None:
     cfg = load_params()
     conditions = read_conditions(ROOT / "data" / "conditions" / setting / "train.json")
-    with stage_run(cfg, f"generate_experts@{setting}", ("profile", "optimizer", "objective", "success", "parallel")):
+    with stage_run(cfg, f"generate_experts@{setting}", outputs=metric_files(f"experts/{setting}")):
         records = generate_experts(cfg, conditions, ROOT / "data" / "experts" / setting, setting,
                                    on_record=log_condition_run)
         summary = summarize(records)

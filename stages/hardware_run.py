@@ -15,7 +15,7 @@ import contextlib
 import time
 from pathlib import Path
 
-from common import ROOT, load_params, log_metrics, stage_run, write_json
+from common import ROOT, load_params, log_metrics, metric_files, stage_run, write_json
 
 from spirob_olr.hardware.pipeline import hardware_summary, run_hardware_protocol
 from spirob_olr.hardware.report import hardware_report
@@ -50,7 +50,8 @@ def main() -> None:
     records, skipped = read_setting_records(args.records, settings)
     start = time.perf_counter()
     tracked = out == ROOT
-    with stage_run(cfg, "hardware_run", ("hardware", "robot", "success")) if tracked else contextlib.nullcontext():
+    outputs = [ROOT / "reports" / "hardware.md", *metric_files("hardware")]
+    with stage_run(cfg, "hardware_run", outputs=outputs) if tracked else contextlib.nullcontext():
         metrics, results, timing = run_hardware_protocol(
             cfg, records, out / "data" / "hardware" / "export", out / "results" / "hardware", skipped)
         write_json(out / "metrics" / "hardware.json", metrics)

@@ -1,7 +1,7 @@
 """DVC stage: physics card of the configured scene (metrics + probe-grasp figure)."""
 
 import matplotlib.pyplot as plt
-from common import ROOT, load_params, write_json
+from common import ROOT, load_params, stage_run, write_json
 
 from spirob_olr.config import scene_from_cfg
 from spirob_olr.pipeline.physics import PROBE_OBJECT, physics_card
@@ -10,14 +10,16 @@ from spirob_olr.viz import plot_rollout
 
 def main() -> None:
     params = load_params()
-    scene = scene_from_cfg(params)
-    metrics, grasp = physics_card(scene, params["horizon_s"], params["parallel"]["nthread"])
-    write_json(ROOT / "metrics" / "physics.json", metrics)
-    fig = plot_rollout(grasp, 0, scene.object.radius_m,
-                       title=f"hand-written ramp grasp, object at {PROBE_OBJECT} m")
-    (ROOT / "plots").mkdir(exist_ok=True)
-    fig.savefig(ROOT / "plots" / "physics_probe_grasp.png", dpi=110)
-    plt.close(fig)
+    outputs = [ROOT / "metrics" / "physics.json", ROOT / "plots" / "physics_probe_grasp.png"]
+    with stage_run(params, "physics_check", outputs=outputs):
+        scene = scene_from_cfg(params)
+        metrics, grasp = physics_card(scene, params["horizon_s"], params["parallel"]["nthread"])
+        write_json(ROOT / "metrics" / "physics.json", metrics)
+        fig = plot_rollout(grasp, 0, scene.object.radius_m,
+                           title=f"hand-written ramp grasp, object at {PROBE_OBJECT} m")
+        (ROOT / "plots").mkdir(exist_ok=True)
+        fig.savefig(ROOT / "plots" / "physics_probe_grasp.png", dpi=110)
+        plt.close(fig)
 
 
 if __name__ == "__main__":

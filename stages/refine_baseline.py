@@ -2,7 +2,8 @@
 
 import sys
 
-from common import ROOT, load_params, nn_starts, read_conditions, read_expert_records, stage_run, write_refine_metrics
+from common import (ROOT, load_params, log_condition_run, metric_files, nn_starts, read_conditions,
+                    read_expert_records, stage_run, write_refine_metrics)
 
 from spirob_olr.pipeline.comparisons import run_baseline
 
@@ -10,10 +11,11 @@ from spirob_olr.pipeline.comparisons import run_baseline
 def main(method: str, setting: str) -> None:
     cfg = load_params()
     test = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")[:cfg["profile"]["baselines"]["n_test"]]
-    with stage_run(cfg, f"refine_baseline@{method}-{setting}", ("profile", "optimizer", "objective", "parallel")):
+    relative = f"baselines/{setting}/{method}"
+    with stage_run(cfg, f"refine_baseline@{method}-{setting}", outputs=metric_files(relative)):
         records = run_baseline(cfg, setting, method, test, nn_starts(test), read_expert_records(cfg),
-                               ROOT / "results" / "refine_eval" / setting / method)
-        write_refine_metrics(f"baselines/{setting}/{method}", records)
+                               ROOT / "results" / "refine_eval" / setting / method, on_record=log_condition_run)
+        write_refine_metrics(relative, records)
 
 
 if __name__ == "__main__":

@@ -2,7 +2,8 @@
 
 import sys
 
-from common import ROOT, load_params, log_metrics, nn_starts, read_conditions, stage_run, write_refine_metrics
+from common import (ROOT, load_params, log_condition_run, metric_files, nn_starts, read_conditions, stage_run,
+                    write_refine_metrics)
 
 from spirob_olr.pipeline.refine import refine_conditions
 
@@ -11,11 +12,9 @@ def main(setting: str) -> None:
     cfg = load_params()
     test = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")
     starts = nn_starts(test)
-    with stage_run(cfg, f"refine_eval@{setting}", ("profile", "optimizer", "objective", "success", "parallel")):
+    with stage_run(cfg, f"refine_eval@{setting}", outputs=metric_files(f"refine/{setting}")):
         records = refine_conditions(cfg, test, starts, ROOT / "results" / "refine_eval" / setting / "cmaes", setting,
-                                    on_record=lambda r: log_metrics(
-                                        {"success": r["success"], "evals_to_success": r["evals_to_success"],
-                                         "nn_direct_success": r["start_success"]}))
+                                    on_record=log_condition_run)
         write_refine_metrics(f"refine/{setting}", records)
 
 

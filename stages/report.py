@@ -1,7 +1,7 @@
 """DVC stage: the generated markdown reports and their figures, with the paper's numbers beside ours."""
 
 import numpy as np
-from common import ROOT, load_params, read_conditions, read_json, write_json
+from common import ROOT, load_params, read_conditions, read_json, stage_run, write_json
 
 from spirob_olr.conditions import ReachMap
 from spirob_olr.pipeline.figures import anytime_rows, report_figures
@@ -31,8 +31,7 @@ def figures_section(task: str, paths: dict, settings: list[str]) -> str:
     return "\n".join(lines)
 
 
-def main() -> None:
-    cfg = load_params()
+def report(cfg: dict) -> None:
     metrics, timing = ROOT / "metrics", ROOT / "metrics" / "timing"
     settings = cfg["profile"]["settings"]
     conditions, warmstart = read_json(metrics / "conditions.json"), read_json(metrics / "warmstart.json")
@@ -108,6 +107,13 @@ def main() -> None:
     for task in ("grasp", "throw"):  # a report of a task the profile does not run says so
         text = texts.get(task, f"# {task}\n\nThe `{cfg['profile']['name']}` profile runs no {task} setting.\n")
         (ROOT / "reports" / f"{task}.md").write_text(stamp(text, header))
+
+
+def main() -> None:
+    cfg = load_params()
+    outputs = [ROOT / "reports" / f"{name}.md" for name in ("grasp", "throw", "comparisons")]
+    with stage_run(cfg, "report", outputs=[*outputs, ROOT / "reports" / "figures", ROOT / "plots" / "anytime"]):
+        report(cfg)
 
 
 if __name__ == "__main__":

@@ -23,7 +23,9 @@ def main() -> None:
     bounds, config = bounds_from_cfg(cfg), from_mapping(WarmStartConfig, cfg["model"], "model")
     out = ROOT / "models" / "warmstart"
     shutil.rmtree(out, ignore_errors=True)
-    with stage_run(cfg, "train_warmstart", ("model", "profile")) as run:
+    outputs = [out, *(ROOT / "metrics" / name for name in ("warmstart.json", "warmstart_history.json",
+                                                            "timing/warmstart.json"))]
+    with stage_run(cfg, "train_warmstart", outputs=outputs) as run:
         result = train_warmstart(xi, p, bounds, config, work_dir=ROOT / "outputs" / "lightning",
                                  mlflow_tracking_uri=tracking_uri(ROOT / cfg["tracking"]["store"]),
                                  mlflow_run_id=run.info.run_id)

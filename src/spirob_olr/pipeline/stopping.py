@@ -4,8 +4,8 @@
 
 - asks Linux to send this process SIGTERM when its parent dies (``prctl(PR_SET_PDEATHSIG)``), so a
   stage dies with the ``dvc repro`` that started it (DVC does not forward SIGTERM to its stage);
-- turns SIGTERM into :class:`StopRequested` (a ``SystemExit`` with code 143) and SIGINT into
-  ``KeyboardInterrupt``, raised in the main thread, so ``finally`` blocks and context managers run:
+- turns SIGTERM and SIGINT into :class:`StopRequested` (a ``SystemExit`` with code 143 or 130, no
+  traceback), raised in the main thread, so ``finally`` blocks and context managers run:
   joblib aborts its loky workers (it kills them on any exception while results are awaited), dask's
   cluster context closes, and the MLflow run ends ``KILLED`` (``tracking.start_stage_run``);
 - at exit after such a stop, terminates any descendant process still alive (a worker nobody
@@ -33,7 +33,8 @@ STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT)
 
 
 class StopRequested(SystemExit):
-    """SIGTERM arrived: the process exits with code 128 + signal number (143), as a shell reports a kill."""
+    """SIGTERM or SIGINT arrived: the process exits with code 128 + signal number (143, 130), as a shell
+    reports a kill."""
 
     def __init__(self, signum: int):
         super().__init__(128 + signum)
@@ -91,8 +92,6 @@ def _on_stop_signal(signum: int, frame) -> None:
         return
     _stopping = True
     print(f"stopping: {signal.Signals(signum).name} received", file=sys.stderr, flush=True)
-    if signum == signal.SIGINT:
-        raise KeyboardInterrupt
     raise StopRequested(signum)
 
 
