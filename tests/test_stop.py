@@ -204,3 +204,48 @@ def test_terminate_descendants_ends_every_child_and_stop_requested_exits_143():
     assert not any(psutil.pid_exists(int(pid)) and psutil.Process(int(pid)).status() != psutil.STATUS_ZOMBIE
                    for pid in out[:2])
     assert StopRequested(signal.SIGTERM).code == 143 and isinstance(StopRequested(signal.SIGTERM), SystemExit)
+
+
+@pytest.mark.slow
+def test_a_run_in_pieces_stop_commit_clone_resume(tmp_path):
+    """docs/long_runs.md on one stage: `dvc repro` stopped by SIGTERM after the first record, the finished
+    records committed, the repository cloned, and `dvc repro` in the clone computes only the rest."""
+    first = tmp_path / "first"
+    _copy_repo(first)
+    subprocess.run([sys.executable, "-m", "spirob_olr.cli", "compose-params", "profile=smoke", "parallel.n_jobs=2",
+                    "parallel.nthread=1", "profile.expert_stop_on_success=false", "profile.grasp.expert_budget=64"],
+                   cwd=first, env=_env(), check=True, capture_output=True)
+    (first / "data" / "conditions" / "grasp").mkdir(parents=True, exist_ok=True)
+    (first / "data" / "conditions" / "grasp" / "train.json").write_text(
+        json.dumps([TaskCondition.grasp(x, z).to_dict() for x, z in GRASPS]))
+    git = ["git", "-c", "user.name=t", "-c", "user.email=t@t"]
+    subprocess.run([*git, "commit", "-qam", "smoke params"], cwd=first, check=True)
+    subprocess.run([*git, "add", "data/conditions"], cwd=first, check=True)
+    stage = ["dvc", "repro", "--single-item", "generate_experts@grasp"]
+
+    proc = _start(first, stage)  # piece 1
+    try:
+        _wait(lambda: _records(first), 240, "first finished record", proc)
+        proc.send_signal(signal.SIGTERM)
+        proc.wait(timeout=STOP_WITHIN_S)
+    finally:
+        proc.kill()
+    kept = {p.name: p.read_bytes() for p in _records(first)}
+    assert 1 <= len(kept) < len(GRASPS) and all(json.loads(b) for b in kept.values())
+    subprocess.run([*git, "add", "data/experts/grasp"], cwd=first, check=True)
+    subprocess.run([*git, "commit", "-qm", "finished records of piece 1"], cwd=first, check=True)
+
+    second = tmp_path / "second"  # piece 2, on "another machine"
+    subprocess.run(["git", "clone", "-q", str(first), str(second)], check=True)
+    assert {p.name: p.read_bytes() for p in _records(second)} == kept
+    resume = subprocess.run(stage, cwd=second, env=_env(), capture_output=True, text=True)
+    assert resume.returncode == 0, resume.stderr[-2000:]
+    records = {p.name: p.read_bytes() for p in _records(second)}
+    assert len(records) == len(GRASPS) and all(records[name] == data for name, data in kept.items())
+    parent = _runs(second, "generate_experts@grasp")[0]
+    client = MlflowClient(f"sqlite:///{second / 'mlflow.db'}")
+    computed = client.search_runs([parent.info.experiment_id], f"tags.mlflow.parentRunId = '{parent.info.run_id}'")
+    assert parent.info.status == "FINISHED" and len(computed) == len(GRASPS) - len(kept)  # only the rest ran
+    status = subprocess.run(["dvc", "status", "generate_experts@grasp"], cwd=second, env=_env(), capture_output=True,
+                            text=True)
+    assert "up to date" in status.stdout, status.stdout
