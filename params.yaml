@@ -13,7 +13,7 @@ robot:
   tendon_max_force_n: 60.0
   stiffness_base_nm_per_rad: 0.5
   stiffness_exponent: 3.0
-  damping_time_s: 0.5
+  damping_ratio: 1.0
   armature_tip_kgm2: 3.0e-05
   armature_exponent: 1.0
   joint_limit_fraction: 1.0
@@ -26,7 +26,7 @@ object:
   contact_friction: 0.7
   linear_damping_ns_per_m: 0.01
 sim:
-  timestep_s: 0.001
+  timestep_s: 0.002
   integrator: implicitfast
   solver: Newton
   cone: elliptic
@@ -97,6 +97,9 @@ actuation:
     a:
     - -1.0
     - 1.0
+  motor:
+    command_rate_hz: 100.0
+    rate_limit_mm_s: 80.0
 optimizer:
   name: cmaes
   sigma0: 0.2

@@ -34,6 +34,7 @@ import time
 
 import numpy as np
 
+from report_io import write_benchmark_report
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import ReachMap, Workspace, sample_conditions
 from spirob_olr.config import cmaes_from_cfg, problem_from_cfg, scene_from_cfg
@@ -41,6 +42,8 @@ from spirob_olr.pipeline.solve import solve_condition
 from spirob_olr.sim import RolloutEngine
 
 THROW_SETTINGS = [(135.0, 0.18), (45.0, 0.32), (90.0, 0.24)]  # paper's trials 1-3
+# the paper's hardware table: release speed (m/s) and direction error (deg) per direction, 10/10 each
+PAPER_HARDWARE = {135.0: (0.956, 4.4), 45.0: (0.555, 3.8), 90.0: (0.827, 4.6)}
 
 
 def main() -> None:
@@ -99,6 +102,7 @@ def main() -> None:
           f"{cfg['success']['verify_timestep_divisor']}")
     print(f"{'setting':16s} {'success':>8s} {'median evals':>13s} {'median wall s':>14s} {'still at dt/4':>14s} "
           f"{'still at dt/8':>14s}")
+    summary = []
     for label in dict.fromkeys(r["setting"] for r in rows):
         grp = [r for r in rows if r["setting"] == label]
         wins = [r for r in grp if r["success"]]
@@ -108,6 +112,27 @@ def main() -> None:
         still8 = sum(bool(r["finer_timestep_success"]) for r in wins)
         print(f"{label:16s} {len(wins):>4d}/{len(grp):<3d} {med:13.0f} {wall:14.1f} {still:>9d}/{len(wins):<4d} "
               f"{still8:>9d}/{len(wins)}")
+        row = {"setting": label, "success": f"{len(wins)}/{len(grp)}", "median_evals": float(med),
+               "median_wall_s": float(wall), "still_at_dt/4": f"{still}/{len(wins)}",
+               "still_at_dt/8": f"{still8}/{len(wins)}"}
+        if label != "grasp":
+            direction = float(label.split()[1].split("/")[0])
+            speeds = [r["release_speed_mps"] for r in wins]
+            errors = [r["direction_error_deg"] for r in wins]
+            row.update({"median_release_speed_mps": float(np.median(speeds)) if wins else float("nan"),
+                        "mean_direction_error_deg": float(np.mean(errors)) if wins else float("nan"),
+                        "paper_hw_speed_mps": PAPER_HARDWARE[direction][0],
+                        "paper_hw_direction_error_deg": PAPER_HARDWARE[direction][1]})
+        summary.append(row)
+    write_benchmark_report(
+        f"solve_rate_seed{args.seed}", cfg, [f"--seed {args.seed}", *overrides],
+        intro=(f"CMA-ES from the neutral start, stop at the first verified success; budgets grasp "
+               f"{args.grasp_budget}, throw {args.throw_budget} rollouts; {args.grasps} grasp positions and "
+               f"{args.throws} per throw direction (seed {args.seed}); timestep {engine.timestep * 1e3:g} ms, success "
+               f"verified at timestep / {cfg['success']['verify_timestep_divisor']}, every success re-run alone at "
+               f"dt/4 and dt/8. Release speed and direction error: the successes. Targets >= 9/10 grasps, >= 4/5 "
+               f"throws per direction."),
+        rows=summary, script="solve_rate")
     if args.out:
         with open(args.out, "w") as f:
             json.dump({"rows": rows, "overrides": overrides, "time": time.strftime("%Y-%m-%d %H:%M")}, f, indent=2)

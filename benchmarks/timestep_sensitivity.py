@@ -1,12 +1,20 @@
-"""How much does a throw's release direction depend on the timestep?
+"""Which physics timestep is converged? The model as the pipeline composes it, at dt against dt / 4.
 
 Rolls out the same random parameter vectors (uniform in the search box) for
-two throw conditions at a coarse timestep and at a 4x finer one, and prints,
-over the rollouts that release the object faster than 0.1 m/s, the median
-release-direction difference and the fraction within the 5 deg success
-tolerance. The throw success test is only meaningful where this is small.
+four throw conditions and two grasp conditions at each candidate timestep dt
+and at dt / 4 (the success re-check's timestep), and measures:
 
-    python benchmarks/timestep_sensitivity.py [--samples 96] [--timesteps 0.002 0.001] [overrides...]
+* throws: over the rollouts that release the object faster than 0.1 m/s at
+  both timesteps, the median release-direction difference and the share
+  within 5 deg (the success tolerance);
+* grasps: the end state's difference, max(object centre, every body
+  sample) at the end of the horizon, median over the rollouts.
+
+Criteria (issue 20): median direction difference <= 1.5 deg, >= 90 % within
+5 deg, median grasp end-state difference <= 2 mm. The largest dt that meets
+all three is printed; the table goes to reports/benchmarks/timestep_sensitivity.md.
+
+    python benchmarks/timestep_sensitivity.py [--samples 144] [--timesteps 0.001 0.002 0.003] [overrides...]
 """
 
 from __future__ import annotations
@@ -16,40 +24,80 @@ import dataclasses
 
 import numpy as np
 
+from report_io import write_benchmark_report
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import bounds_from_cfg, problem_from_cfg, scene_from_cfg
 from spirob_olr.objectives import release_direction_error_deg, release_velocity_of
 from spirob_olr.sim import RolloutEngine
 
-CONDITIONS = [TaskCondition.throw(0.10, 0.20, 90.0, 0.24), TaskCondition.throw(-0.10, 0.10, 45.0, 0.32)]
+THROWS = [TaskCondition.throw(0.10, 0.20, 90.0, 0.24), TaskCondition.throw(-0.10, 0.10, 45.0, 0.32),
+          TaskCondition.throw(0.05, 0.30, 135.0, 0.18), TaskCondition.throw(-0.15, 0.25, 90.0, 0.24)]
+GRASPS = [TaskCondition.grasp(-0.04, 0.40), TaskCondition.grasp(0.12, 0.15)]
+MAX_MEDIAN_DIRECTION_DEG, MIN_WITHIN_5_DEG, MAX_GRASP_END_MM = 1.5, 0.90, 2.0
 
 
-def release_velocities(cfg, timestep_s: float, params: np.ndarray) -> list[np.ndarray]:
+def rollouts(cfg, timestep_s: float, params: np.ndarray) -> tuple[list, list]:
+    """(release velocities (n, 2) per throw condition, end states (n, N + 1, 2) m per grasp condition)."""
     scene = scene_from_cfg(cfg)
     scene = dataclasses.replace(scene, sim=dataclasses.replace(scene.sim, timestep_s=timestep_s))
     engine = RolloutEngine(scene, nthread=cfg["parallel"]["nthread"])
-    return [release_velocity_of(problem_from_cfg(cfg, engine, c).rollout(params)) for c in CONDITIONS]
+    releases = [release_velocity_of(problem_from_cfg(cfg, engine, c).rollout(params)) for c in THROWS]
+    ends = []
+    for c in GRASPS:
+        traj = problem_from_cfg(cfg, engine, c).rollout(params)
+        ends.append(np.concatenate([traj.body[:, -1], traj.object_pos[:, -1, None]], axis=1))
+    return releases, ends
+
+
+def measure(cfg, dt: float, params: np.ndarray) -> dict:
+    (v1s, e1s), (v2s, e2s) = rollouts(cfg, dt, params), rollouts(cfg, dt / 4, params)
+    diffs = []
+    for v1, v2 in zip(v1s, v2s):
+        ok = (np.linalg.norm(v1, axis=1) > 0.1) & (np.linalg.norm(v2, axis=1) > 0)  # False for NaN
+        diffs.append(release_direction_error_deg(v1[ok], v2[ok]))  # angle between the two release velocities
+    diff = np.concatenate(diffs)
+    end_mm = np.concatenate([1e3 * np.linalg.norm(a - b, axis=-1).max(axis=1) for a, b in zip(e1s, e2s)])
+    row = {"dt_ms": dt * 1e3, "releases": int(diff.size),
+           "median_direction_deg": float(np.median(diff)) if diff.size else float("nan"),
+           "within_5_deg": float(np.mean(diff < 5)) if diff.size else float("nan"),
+           "median_grasp_end_mm": float(np.median(end_mm)), "p90_grasp_end_mm": float(np.percentile(end_mm, 90))}
+    row["meets_criteria"] = bool(row["median_direction_deg"] <= MAX_MEDIAN_DIRECTION_DEG
+                                 and row["within_5_deg"] >= MIN_WITHIN_5_DEG
+                                 and row["median_grasp_end_mm"] <= MAX_GRASP_END_MM)
+    return row
 
 
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--samples", type=int, default=96)
-    parser.add_argument("--timesteps", type=float, nargs="+", default=[0.002, 0.001])
+    parser.add_argument("--samples", type=int, default=144)
+    parser.add_argument("--timesteps", type=float, nargs="+", default=[0.001, 0.002, 0.003])
     parser.add_argument("--seed", type=int, default=0)
     args, overrides = parser.parse_known_args()
     cfg = load_config(overrides)
     bounds = bounds_from_cfg(cfg)
     params = bounds.lower + np.random.default_rng(args.seed).uniform(size=(args.samples, 24)) * (
         bounds.upper - bounds.lower)
-    for dt in args.timesteps:
-        coarse, fine = release_velocities(cfg, dt, params), release_velocities(cfg, dt / 4, params)
-        for cond, v1, v2 in zip(CONDITIONS, coarse, fine):
-            ok = (np.linalg.norm(v1, axis=1) > 0.1) & (np.linalg.norm(v2, axis=1) > 0)  # False for NaN
-            diff = release_direction_error_deg(v1[ok], v2[ok])  # angle between the two release velocities
-            print(f"dt {dt * 1e3:.2f} ms vs {dt * 250:.3f} ms, throw {cond.direction_deg:.0f} deg at "
-                  f"({cond.object_x_m:+.2f}, {cond.object_z_m:+.2f}): {ok.sum()} releases, median direction "
-                  f"difference {np.median(diff):.1f} deg, within 5 deg {np.mean(diff < 5):.2f}")
+    rows = []
+    for dt in sorted(args.timesteps):
+        row = measure(cfg, dt, params)
+        rows.append(row)
+        print(f"dt {row['dt_ms']:.2f} ms vs dt/4: {row['releases']} releases, median direction difference "
+              f"{row['median_direction_deg']:.2f} deg, within 5 deg {row['within_5_deg']:.2f}; grasp end state "
+              f"median {row['median_grasp_end_mm']:.2f} mm (p90 {row['p90_grasp_end_mm']:.2f}); "
+              f"{'meets' if row['meets_criteria'] else 'misses'} the criteria", flush=True)
+    passing = [r["dt_ms"] for r in rows if r["meets_criteria"]]
+    verdict = f"largest dt meeting all criteria: {max(passing):.2f} ms" if passing else "no dt meets all criteria"
+    print(verdict)
+    motor = cfg["actuation"]["motor"]
+    write_benchmark_report(
+        "timestep_sensitivity", cfg, overrides,
+        intro=(f"{args.samples} uniform random p (seed {args.seed}); throws {[c.condition_id for c in THROWS]}, "
+               f"grasps {[c.condition_id for c in GRASPS]}; motors: {motor['command_rate_hz']} Hz hold, rate limit "
+               f"{motor['rate_limit_mm_s']} mm/s. Criteria: median direction difference <= "
+               f"{MAX_MEDIAN_DIRECTION_DEG} deg, >= {MIN_WITHIN_5_DEG:.0%} within 5 deg, median grasp end-state "
+               f"difference <= {MAX_GRASP_END_MM} mm, each against dt / 4. {verdict}."),
+        rows=rows)
 
 
 if __name__ == "__main__":

@@ -170,16 +170,16 @@ def test_a_slow_curl_still_grasps_after_rescaling(engine):
 
 
 def test_rescaling_a_strike_slows_the_release_and_is_flagged(engine):
-    """A 0.4 s pull that strikes the object at 1.4 m/s; stretched to 80 mm/s the body only nudges it."""
+    """A 0.3 s pull that strikes the object at 1.7 m/s; stretched to 80 mm/s the body only nudges it."""
     horizon = 1.2
 
     def strike(s):
-        return np.column_stack([0.75 * STROKE * np.clip((s * horizon - 0.1) / 0.4, 0, 1), 0 * s])
+        return np.column_stack([0.9 * STROKE * np.clip((s * horizon - 0.1) / 0.3, 0, 1), 0 * s])
 
-    cond = TaskCondition.throw(-0.08, 0.35, 235.0, 0.5)  # toward -x, -z: where the strike sends it
+    cond = TaskCondition.throw(-0.08, 0.35, 219.0, 0.5)  # toward -x, -z: where the strike sends it
     fast = export_profile(strike, horizon, STROKE, ExportSpec(max_rate_mm_s=1e6))
     slow = export_profile(strike, horizon, STROKE, SPEC)
-    assert fast.factor == 1.0 and slow.factor == pytest.approx(600.0 / 80.0, rel=1e-3)
+    assert fast.factor == 1.0 and slow.factor == pytest.approx(960.0 / 80.0, rel=1e-3)
     problem = Problem(engine=engine, condition=cond, bounds=DEFAULT_BOUNDS, horizon_s=horizon)
     before = reverify(problem, fast.times_s, fast.displacement_mm, STROKE)
     after = reverify(problem, slow.times_s, slow.displacement_mm, STROKE)

@@ -107,10 +107,10 @@ def test_a_success_counts_only_if_it_also_passes_at_the_finer_timestep(engine):
     cond = TaskCondition.grasp(*PROBE_OBJECT)
     loose = GraspSuccessSpec(min_coverage_deg=60.0, min_units_in_contact=1, push_duration_s=0.1,
                              max_push_displacement_m=0.05)  # loose, so that some candidates pass
-    rng = np.random.default_rng(0)
+    rng = np.random.default_rng(1)  # a draw with candidates that pass at dt but not at dt / 4
     box = DEFAULT_BOUNDS
     params = np.vstack([smooth_left_curl_p(), left_curl_p(), neutral_p(),
-                        box.lower + rng.uniform(size=(5, box.lower.size)) * (box.upper - box.lower)])
+                        box.lower + rng.uniform(size=(16, box.lower.size)) * (box.upper - box.lower)])
     plain = Problem(engine, cond, box, grasp_spec=loose)
     fine = Problem(engine.finer(4), cond, box, grasp_spec=loose)
     verified = Problem(engine, cond, box, grasp_spec=loose, verify_timestep_divisor=4)

@@ -12,3 +12,11 @@ bounds:
   c_w: [0.1, 0.9]
   rho: [-2.0, 2.0]
   a: [-1.0, 1.0]
+# The tendon motors as the paper's hardware has them: setpoints sent at 100 Hz and held (zero-order
+# hold), each cable moving toward its setpoint at most 80 mm/s (the paper's rate limit). The optimizer
+# therefore refines exactly what the motors execute, and exports need no temporal rescaling.
+# rate_limit_mm_s: null is an ideal motor (u(t) at every physics step, the earlier model); exports
+# are then stretched in time to the limit, the paper's protocol.
+motor:
+  command_rate_hz: 100.0
+  rate_limit_mm_s: 80.0

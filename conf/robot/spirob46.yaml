@@ -14,7 +14,7 @@ tendon_kv_ns_per_m: 20.0
 tendon_max_force_n: 60.0
 stiffness_base_nm_per_rad: 0.5   # identified real SpiRob joints: 0.23-0.51 N m/rad
 stiffness_exponent: 3.0          # k_i ~ width_i^3
-damping_time_s: 0.5              # c_i = 0.5 s * k_i
+damping_ratio: 1.0               # c_i = 2 zeta sqrt(k_i I_i); the real SpiRob's ~0.13 is not converged at 2 ms (docs/decisions.md, 2026-12-16)
 armature_tip_kgm2: 3.0e-5
 armature_exponent: 1.0
 joint_limit_fraction: 1.0        # joint range +- delta_theta

@@ -14,7 +14,7 @@ from __future__ import annotations
 
 from dataclasses import dataclass
 from math import factorial
-from typing import Mapping
+from typing import Mapping, Optional
 
 import numpy as np
 
@@ -34,6 +34,9 @@ __all__ = [
     "phase_functions",
     "modulation",
     "tendon_commands",
+    "MotorSpec",
+    "motor_positions",
+    "executed_commands",
 ]
 
 PARAM_NAMES = ("b0", "beta", "s0", "gamma", "kappa", "epsilon", "k_w", "c_w", "rho", "a")
@@ -279,3 +282,96 @@ def tendon_commands(p, times, horizon_s: float, width: float = PHASE_WIDTH) -> n
     diff = q["kappa"][:, None] * modulation(q["rho"], q["a"], s, width) * poly_signal(q["s0"], q["gamma"], eta) \
         + q["epsilon"][:, None]
     return np.clip(np.stack([b + diff, b - diff], axis=-1), 0.0, 1.0)
+
+
+@dataclass(frozen=True)
+class MotorSpec:
+    """The tendon motors as the hardware has them (paper, hardware section).
+
+    command_rate_hz: setpoints are sent at this rate and held between
+        sends (zero-order hold); the paper's 100 Hz.
+    rate_limit_mm_s: the motor moves its cable toward the held setpoint at
+        most this fast (mm/s); the paper's 80 mm/s. None: an ideal motor
+        that follows u(t) exactly at every physics step (no hold, no limit).
+    stroke_mm: cable displacement of the full command range u in [0, 1]
+        (the stroke limit: setpoints stay in [0, 1]).
+    start_limit: the motors start at min(u(0), start_limit). With
+        start_limit the command at which the straight body's cables just
+        become taut (``sim.slack_fraction``), a rollout's straight rest start
+        is a state the motors can really be in, and a profile that begins
+        above it pulls in at the rate limit instead of jumping there.
+    """
+
+    command_rate_hz: float
+    rate_limit_mm_s: Optional[float]
+    stroke_mm: float
+    start_limit: float
+
+    def __post_init__(self) -> None:
+        if not (np.isfinite(self.command_rate_hz) and self.command_rate_hz > 0):
+            raise ValueError(f"actuation.motor.command_rate_hz must be > 0, got {self.command_rate_hz!r}")
+        if self.rate_limit_mm_s is not None and not (np.isfinite(self.rate_limit_mm_s) and self.rate_limit_mm_s > 0):
+            raise ValueError(f"actuation.motor.rate_limit_mm_s must be > 0 or null, got {self.rate_limit_mm_s!r}")
+        if not (np.isfinite(self.stroke_mm) and self.stroke_mm > 0):
+            raise ValueError(f"robot.stroke_mm must be > 0, got {self.stroke_mm!r}")
+        if not 0.0 <= self.start_limit <= 1.0:
+            raise ValueError(f"motor start_limit must lie in [0, 1], got {self.start_limit!r}")
+
+    @property
+    def limited(self) -> bool:
+        """True when the motors hold setpoints and limit the rate (False: the ideal motor)."""
+        return self.rate_limit_mm_s is not None
+
+    @property
+    def max_step(self) -> float:
+        """Largest change of the normalized command within one command period."""
+        return float(self.rate_limit_mm_s) / self.stroke_mm / self.command_rate_hz
+
+
+def motor_positions(setpoints, times, spec: MotorSpec) -> np.ndarray:
+    """Where rate-limited motors holding ``setpoints`` are at ``times``.
+
+    Setpoint k is sent at t_k = k / command_rate_hz and held for one period;
+    the motor moves toward it at the rate limit and stops on reaching it.
+    Positions at the period boundaries follow the recursion
+    m_{k+1} = m_k + clip(s_k - m_k, -r, r) (r: :attr:`MotorSpec.max_step`),
+    one numpy step per command period for the whole batch; inside a period
+    the position is m_k + clip(s_k - m_k, -r f, r f) for the elapsed
+    fraction f, so any time grid (every physics step) is exact.
+
+    Args:
+        setpoints: (nbatch, nticks, 2) normalized commands in [0, 1] at t_k.
+        times: (n,) s, >= 0; a time past the last period holds its setpoint.
+        spec: a limited :class:`MotorSpec`.
+    Returns:
+        (nbatch, n, 2) normalized cable positions.
+    """
+    if not spec.limited:
+        raise ValueError("motor_positions needs a rate-limited MotorSpec (rate_limit_mm_s set)")
+    s = np.clip(np.asarray(setpoints, dtype=float), 0.0, 1.0)
+    if s.ndim != 3 or s.shape[2] != 2:
+        raise ValueError(f"setpoints must have shape (nbatch, nticks, 2), got {s.shape}")
+    r = spec.max_step
+    m = np.empty_like(s)
+    m[:, 0] = np.minimum(s[:, 0], spec.start_limit)
+    for k in range(s.shape[1] - 1):
+        m[:, k + 1] = m[:, k] + np.clip(s[:, k] - m[:, k], -r, r)
+    ticks = np.asarray(times, dtype=float) * spec.command_rate_hz
+    k = np.clip(np.floor(ticks + 1e-9).astype(int), 0, s.shape[1] - 1)
+    step = r * np.clip(ticks - k, 0.0, 1.0)[None, :, None]
+    return m[:, k] + np.clip(s[:, k] - m[:, k], -step, step)
+
+
+def executed_commands(p, times, horizon_s: float, width: float, motor: Optional[MotorSpec]) -> np.ndarray:
+    """What the motors execute of p's commands, at ``times`` (n,) s: (nbatch, n, 2) normalized.
+
+    An ideal motor (``motor`` None or unlimited) executes u(t; p) itself
+    (:func:`tendon_commands`); a limited one holds u at its command times
+    and follows it at the rate limit (:func:`motor_positions`).
+    """
+    if motor is None or not motor.limited:
+        return tendon_commands(p, times, horizon_s, width)
+    times = np.asarray(times, dtype=float)
+    nticks = int(np.ceil(max(float(times.max(initial=0.0)), horizon_s) * motor.command_rate_hz - 1e-9)) + 1
+    ticks = np.minimum(np.arange(nticks) / motor.command_rate_hz, horizon_s)
+    return motor_positions(tendon_commands(p, ticks, horizon_s, width), times, motor)

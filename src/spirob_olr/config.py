@@ -8,7 +8,7 @@ from __future__ import annotations
 
 from typing import Any, Mapping
 
-from .actuation import ParamBounds
+from .actuation import MotorSpec, ParamBounds
 from .conditions import TaskCondition, Workspace
 from .objectives import ObjectiveWeights
 from .optim import CMAESConfig
@@ -19,7 +19,7 @@ from .strict import from_mapping
 from .success import GraspSuccessSpec
 
 __all__ = ["from_mapping", "scene_from_cfg", "weights_from_cfg", "bounds_from_cfg", "grasp_spec_from_cfg",
-           "cmaes_from_cfg", "condition_from_cfg", "problem_from_cfg", "workspace_from_cfg"]
+           "cmaes_from_cfg", "motor_from_cfg", "condition_from_cfg", "problem_from_cfg", "workspace_from_cfg"]
 
 def scene_from_cfg(cfg: Mapping[str, Any]) -> SceneSpec:
     """SceneSpec from the ``robot``, ``object``, ``sim`` and optional ``obstacle`` sections."""
@@ -38,6 +38,15 @@ def weights_from_cfg(cfg: Mapping[str, Any]) -> ObjectiveWeights:
 
 def bounds_from_cfg(cfg: Mapping[str, Any]) -> ParamBounds:
     return ParamBounds.from_dict(cfg["actuation"]["bounds"])
+
+
+def motor_from_cfg(cfg: Mapping[str, Any]) -> MotorSpec:
+    """The tendon motors of ``actuation.motor``; stroke from ``robot``, start limit = ``sim.slack_fraction``."""
+    motor = cfg["actuation"]["motor"]
+    rate = motor["rate_limit_mm_s"]
+    return MotorSpec(command_rate_hz=float(motor["command_rate_hz"]),
+                     rate_limit_mm_s=None if rate is None else float(rate),
+                     stroke_mm=float(cfg["robot"]["stroke_mm"]), start_limit=float(cfg["sim"]["slack_fraction"]))
 
 
 _THROW_SUCCESS_KEYS = ("max_direction_error_deg", "min_hold_fraction", "verify_timestep_divisor", "verify_worst_cost")
@@ -76,7 +85,7 @@ def problem_from_cfg(cfg: Mapping[str, Any], engine, condition: TaskCondition) -
                    horizon_s=float(cfg["horizon_s"]),
                    max_direction_error_deg=float(cfg["success"]["max_direction_error_deg"]),
                    min_hold_fraction=float(cfg["success"]["min_hold_fraction"]),
-                   phase_width=float(cfg["actuation"]["phase_width"]),
+                   phase_width=float(cfg["actuation"]["phase_width"]), motor=motor_from_cfg(cfg),
                    verify_timestep_divisor=int(cfg["success"].get("verify_timestep_divisor", 1)),
                    verify_worst_cost=bool(cfg["success"]["verify_worst_cost"]))
 

@@ -8,10 +8,11 @@ from __future__ import annotations
 
 import dataclasses
 from dataclasses import dataclass, field
+from typing import Optional
 
 import numpy as np
 
-from .actuation import PHASE_WIDTH, ParamBounds, tendon_commands
+from .actuation import PHASE_WIDTH, MotorSpec, ParamBounds, executed_commands
 from .conditions import TaskCondition
 from .objectives import (ObjectiveWeights, find_release, grasp_cost, hold_fraction, hold_window_steps,
                          release_direction_error_deg, throw_cost, throw_success, v_rel)
@@ -61,6 +62,9 @@ class Problem:
             before release (0 = no hold test, the paper's throw success). It
             tells a pick-and-throw from a strike of the whipping tip.
         phase_width: transition width of g(t)'s phase functions.
+        motor: the tendon motors that execute u(t; p) (100 Hz hold and rate
+            limit, :class:`~spirob_olr.actuation.MotorSpec`); None: ideal
+            motors that follow u(t) exactly.
         verify_timestep_divisor: a candidate that passes its success test is
             re-simulated at ``timestep / verify_timestep_divisor`` and counts
             as a success only if it passes there too (1 = no re-check). A
@@ -82,6 +86,7 @@ class Problem:
     max_direction_error_deg: float = 5.0
     min_hold_fraction: float = 0.0
     phase_width: float = PHASE_WIDTH
+    motor: Optional[MotorSpec] = None
     verify_timestep_divisor: int = 1
     verify_worst_cost: bool = False
 
@@ -102,8 +107,8 @@ class Problem:
         return (self.condition.object_x_m, self.condition.object_z_m)
 
     def commands(self, params: np.ndarray) -> np.ndarray:
-        """(nbatch, nstep, 2) tendon commands of parameter vectors (nbatch, 24)."""
-        return tendon_commands(np.atleast_2d(params), self.times, self.horizon_s, self.phase_width)
+        """(nbatch, nstep, 2) cable commands the motors execute at every physics step for parameter vectors (nbatch, 24)."""
+        return executed_commands(np.atleast_2d(params), self.times, self.horizon_s, self.phase_width, self.motor)
 
     def rollout(self, params: np.ndarray) -> Trajectory:
         return self.engine.run(self.commands(params), self.object_xz, self.condition.obstacle)

@@ -14,7 +14,7 @@ import typing
 from dataclasses import dataclass, field
 from typing import Any, Dict, List, Mapping, Optional
 
-from omegaconf import OmegaConf
+from omegaconf import MISSING, OmegaConf
 from omegaconf.errors import OmegaConfBaseException
 
 from .hardware.spec import CameraSpec, DynamixelSpec, ExportSpec, ObstaclePlan, TrackerSpec, TrialPlan
@@ -71,8 +71,15 @@ class TaskSchema:
 
 
 @dataclass
+class MotorSchema:
+    command_rate_hz: float = MISSING
+    rate_limit_mm_s: Optional[float] = MISSING
+
+
+@dataclass
 class ActuationSchema:
     phase_width: float = 0.04
+    motor: MotorSchema = field(default_factory=MotorSchema)
     bounds: Dict[str, List[float]] = field(default_factory=dict)
 
 

@@ -171,20 +171,22 @@ class SimTwinDriver(MotorDriver):
     engine: RolloutEngine of the scene; object_xz: object start (m);
     obstacle: optional ObstacleSpec; camera: CameraSpec or None for no video;
     video_path: where to write it; video_fps: its frame rate (default the
-    camera's ``execution_fps``).
+    camera's ``execution_fps``); motor: the MotorSpec of the simulated
+    motors (None: ideal motors at the held command).
     """
 
     name = "sim"
 
     def __init__(self, engine, object_xz, stroke_mm: float, max_rate_mm_s: float, rate_hz: float,
                  obstacle=None, camera: Optional[CameraSpec] = None, video_path: Optional[Path] = None,
-                 video_fps: Optional[float] = None):
+                 video_fps: Optional[float] = None, motor=None):
         super().__init__(stroke_mm, max_rate_mm_s, rate_hz)
         if camera is not None and video_path is None:
             raise DriverError("the twin's camera needs a video_path")
         self.engine, self.object_xz, self.obstacle = engine, tuple(object_xz), obstacle
         self.camera, self.video_path = camera, (Path(video_path) if video_path is not None else None)
         self.video_fps = video_fps if video_fps is not None else (camera.execution_fps if camera else None)
+        self.motor = motor  # MotorSpec: the simulated motors' hold and rate limit (None: ideal)
         self.sent: list[np.ndarray] = []
 
     def _open(self) -> None:
@@ -204,7 +206,8 @@ class SimTwinDriver(MotorDriver):
             raise DriverError("the twin has no commands to execute")
         mm = np.array(self.sent)
         times = np.arange(len(mm)) / self.rate_hz
-        u = zoh_commands(times, mm, self.stroke_mm, self.engine.timestep, duration_s=len(mm) / self.rate_hz)
+        u = zoh_commands(times, mm, self.stroke_mm, self.engine.timestep, duration_s=len(mm) / self.rate_hz,
+                         motor=self.motor)
         traj, states = self.engine.run_with_states(u[None], self.object_xz, self.obstacle)
         path = None
         if self.camera is not None:

@@ -26,6 +26,7 @@ file, so the re-verification in simulation executes it too.
 
 from __future__ import annotations
 
+import dataclasses
 import json
 import math
 from dataclasses import dataclass, field
@@ -34,7 +35,7 @@ from typing import Callable, Optional
 
 import numpy as np
 
-from ..actuation import PHASE_WIDTH, tendon_commands
+from ..actuation import PHASE_WIDTH, MotorSpec, executed_commands, motor_positions
 from .spec import ExportSpec, HardwareError
 
 __all__ = ["Profile", "ExportedTrial", "displacement_profile", "peak_rate_mm_s", "rescale_factor", "sample_profile",
@@ -83,8 +84,14 @@ class ExportedTrial:
         return sample_rate_mm_s(self.displacement_mm, self.rate_hz)
 
 
-def displacement_profile(p, horizon_s: float, stroke_mm: float, phase_width: float = PHASE_WIDTH) -> Profile:
-    """The displacement profile of p (24,): s (n,) -> stroke_mm * u(s T; p, T), (n, 2) mm."""
+def displacement_profile(p, horizon_s: float, stroke_mm: float, phase_width: float = PHASE_WIDTH,
+                         motor: Optional[MotorSpec] = None) -> Profile:
+    """The displacement profile of p (24,): s (n,) -> stroke_mm * u(s T; p, T), (n, 2) mm.
+
+    With a rate-limited ``motor`` the profile is what those motors execute of
+    u (:func:`~spirob_olr.actuation.executed_commands`), the commands the
+    optimizer refined: it is within the motor's rate limit by construction.
+    """
     p = np.asarray(p, dtype=float)
     if p.ndim != 1:
         raise HardwareError(f"p must have shape (24,), got {p.shape}")
@@ -93,7 +100,7 @@ def displacement_profile(p, horizon_s: float, stroke_mm: float, phase_width: flo
 
     def profile(s: np.ndarray) -> np.ndarray:
         s = np.asarray(s, dtype=float)
-        return stroke_mm * tendon_commands(p, s * horizon_s, horizon_s, phase_width)[0]
+        return stroke_mm * executed_commands(p, s * horizon_s, horizon_s, phase_width, motor)[0]
 
     return profile
 
@@ -117,7 +124,12 @@ def peak_rate_mm_s(profile: Profile, horizon_s: float, spec: ExportSpec) -> floa
 
 def rescale_factor(profile: Profile, horizon_s: float, spec: ExportSpec) -> float:
     """Smallest time stretch f >= 1 that keeps ``profile`` within ``spec.max_rate_mm_s`` (fine-grid rate)."""
-    return max(1.0, peak_rate_mm_s(profile, horizon_s, spec) / spec.max_rate_mm_s)
+    return _stretch(peak_rate_mm_s(profile, horizon_s, spec), spec.max_rate_mm_s)
+
+
+def _stretch(peak_mm_s: float, limit_mm_s: float) -> float:
+    # a profile at the limit up to round-off (a rate-limited motor's) is not stretched
+    return 1.0 if peak_mm_s <= limit_mm_s * (1 + _RATE_TOLERANCE) else peak_mm_s / limit_mm_s
 
 
 def sample_profile(profile: Profile, horizon_s: float, factor: float, rate_hz: float) -> tuple[np.ndarray, np.ndarray]:
@@ -161,7 +173,7 @@ def export_profile(profile: Profile, horizon_s: float, stroke_mm: float, spec: E
     if not (math.isfinite(horizon_s) and horizon_s > 0):
         raise HardwareError(f"horizon_s must be positive, got {horizon_s!r}")
     peak = peak_rate_mm_s(profile, horizon_s, spec)
-    factor = max(1.0, peak / spec.max_rate_mm_s)
+    factor = _stretch(peak, spec.max_rate_mm_s)
     limit = spec.max_rate_mm_s * (1 + _RATE_TOLERANCE)
     for _ in range(50):
         _, mm = sample_profile(profile, horizon_s, factor, spec.rate_hz)
@@ -188,19 +200,24 @@ def export_profile(profile: Profile, horizon_s: float, stroke_mm: float, spec: E
 
 
 def export_p(p, horizon_s: float, stroke_mm: float, spec: ExportSpec, phase_width: float = PHASE_WIDTH,
-             meta: Optional[dict] = None) -> ExportedTrial:
-    """:func:`export_profile` of the commands of a parameter vector p (24,)."""
-    return export_profile(displacement_profile(p, horizon_s, stroke_mm, phase_width), horizon_s, stroke_mm, spec,
-                          meta)
+             meta: Optional[dict] = None, motor: Optional[MotorSpec] = None) -> ExportedTrial:
+    """:func:`export_profile` of the commands of a parameter vector p (24,) as ``motor`` executes them."""
+    return export_profile(displacement_profile(p, horizon_s, stroke_mm, phase_width, motor), horizon_s, stroke_mm,
+                          spec, meta)
 
 
 def zoh_commands(times_s: np.ndarray, displacement_mm: np.ndarray, stroke_mm: float, dt: float,
-                 duration_s: Optional[float] = None) -> np.ndarray:
-    """Normalized commands u (nstep, 2) at every physics step, each command held until the next (zero-order hold).
+                 duration_s: Optional[float] = None, motor: Optional[MotorSpec] = None) -> np.ndarray:
+    """Normalized cable positions u (nstep, 2) at every physics step while the motors execute a command file.
 
-    times_s: (n,) increasing command times (s); displacement_mm: (n, 2);
-    dt: physics step (s); duration_s: rollout length (default: the last
-    command time), nstep = round(duration / dt). u = mm / stroke_mm.
+    Each command is held until the next (zero-order hold). An ideal motor
+    (``motor`` None or unlimited) is at the held command; a rate-limited one
+    moves toward it at its limit (:func:`~spirob_olr.actuation.motor_positions`),
+    starting at the file's first command, and the file's rate must be the
+    motor's command rate. times_s: (n,) increasing command times (s);
+    displacement_mm: (n, 2); dt: physics step (s); duration_s: rollout
+    length (default: the last command time), nstep = round(duration / dt).
+    u = mm / stroke_mm.
     """
     times = np.asarray(times_s, dtype=float)
     mm = np.asarray(displacement_mm, dtype=float)
@@ -211,6 +228,13 @@ def zoh_commands(times_s: np.ndarray, displacement_mm: np.ndarray, stroke_mm: fl
     duration = times[-1] if duration_s is None else float(duration_s)
     nstep = max(1, int(round(duration / dt)))
     t = np.arange(nstep) * dt
+    if motor is not None and motor.limited:
+        period = np.diff(times)
+        if times.size > 1 and not np.allclose(period, 1.0 / motor.command_rate_hz, rtol=1e-6):
+            raise HardwareError(f"command file period {period.mean():.6f} s does not match the motors' "
+                                f"actuation.motor.command_rate_hz = {motor.command_rate_hz}")
+        at_file = dataclasses.replace(motor, start_limit=1.0)  # the motors start where the file does
+        return motor_positions(np.clip(mm / stroke_mm, 0.0, 1.0)[None], t - times[0], at_file)[0]
     # the tolerance keeps a step that lands on a command time (up to round-off) on that command
     idx = np.clip(np.searchsorted(times, t + 1e-9 * dt, side="right") - 1, 0, times.size - 1)
     return np.clip(mm[idx] / stroke_mm, 0.0, 1.0)

@@ -17,6 +17,7 @@ from ..pipeline.parallel import write_json_atomic
 from .export import write_manifest
 from .protocol import evaluate_real_video, run_trial
 from .report import summarize
+from ..config import motor_from_cfg
 from .spec import hardware_from_cfg
 from .trials import add_obstacles, select_trials
 
@@ -27,7 +28,9 @@ def hardware_summary(cfg: Mapping[str, Any]) -> dict:
     """The settings the report states (rates, limits, camera, trial counts)."""
     hw = hardware_from_cfg(cfg)
     cam = hw.camera
-    return {"rate_hz": hw.export.rate_hz, "max_rate_mm_s": hw.export.max_rate_mm_s, "settle_s": hw.export.settle_s,
+    motor = cfg["actuation"]["motor"]
+    return {"motor_rate_limit_mm_s": motor["rate_limit_mm_s"], "motor_command_rate_hz": motor["command_rate_hz"],
+            "rate_hz": hw.export.rate_hz, "max_rate_mm_s": hw.export.max_rate_mm_s, "settle_s": hw.export.settle_s,
             "stroke_mm": float(cfg["robot"]["stroke_mm"]), "n_grasp": hw.trials.n_grasp,
             "n_throw": hw.trials.n_throw_per_direction, "fps": cam.fps, "execution_fps": cam.execution_fps,
             "camera": f"{cam.width_px}x{cam.height_px} px, grid {1000 * cam.grid_spacing_m:g} mm"}
@@ -60,6 +63,12 @@ def run_hardware_protocol(cfg: Mapping[str, Any], records_by_setting: Mapping[st
                  f"{'success' if r['video']['success'] else 'fail'} ({r['video']['reason']})")
         results.append(r)
     write_manifest([r["export"] for r in results], export_dir / "manifest.json")
+    motor = motor_from_cfg(cfg)
+    if motor.limited and motor.rate_limit_mm_s <= hw.export.max_rate_mm_s:
+        # the optimizer refined what these motors execute: no profile may need a stretch
+        stretched = [r["trial_id"] for r in results if r["export"]["factor"] != 1.0]
+        if stretched:
+            raise ValueError(f"profiles refined under the motor model were stretched at export: {stretched}")
     timing = {r["trial_id"]: r.pop("timing") for r in results}
     write_json_atomic(run_dir / "trials.json", results)
     settings = list(dict.fromkeys(t.setting for t in trials))

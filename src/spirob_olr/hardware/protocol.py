@@ -118,14 +118,15 @@ def run_trial(cfg: Mapping[str, Any], hw: HardwareConfig, trial: Trial, export_d
     meta = {"trial_id": trial.trial_id, "setting": trial.setting, "condition": trial.condition.to_dict(),
             "condition_id": trial.condition.condition_id, "source": trial.source, "obstacle": trial.obstacle,
             "p": trial.p.tolist()}
-    exported = export_p(trial.p, problem.horizon_s, stroke, hw.export, problem.phase_width, meta)
+    exported = export_p(trial.p, problem.horizon_s, stroke, hw.export, problem.phase_width, meta, problem.motor)
     csv = write_trial_csv(exported, Path(export_dir) / f"{trial.trial_id}.csv")
     entry = manifest_entry(exported, trial.trial_id, csv.name)
     timing["export_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
     driver = SimTwinDriver(engine, problem.object_xz, stroke, hw.export.max_rate_mm_s, hw.export.rate_hz,
-                           obstacle=trial.condition.obstacle, camera=hw.camera, video_path=out_dir / "video.mp4")
+                           obstacle=trial.condition.obstacle, camera=hw.camera, video_path=out_dir / "video.mp4",
+                           motor=problem.motor)
     log, twin = execute_trial(driver, exported.times_s, exported.displacement_mm, VirtualClock(), trial.trial_id)
     write_log(log, out_dir / "log.json")
     timing["execute_and_film_s"] = time.perf_counter() - t0
@@ -134,11 +135,11 @@ def run_trial(cfg: Mapping[str, Any], hw: HardwareConfig, trial: Trial, export_d
     # the twin ran exactly the file unless its safety layer changed a command: then replay the file itself
     sim = reverify(problem, exported.times_s, exported.displacement_mm, stroke,
                    traj=twin.traj if log.n_limited == 0 else None)
-    # the same p at 100 Hz without the rate limit (no stretch, no lead-in): separates what the zero-order
-    # hold costs from what the rate limit costs
+    # the same p at 100 Hz on ideal motors (no rate limit, no stretch, no lead-in): separates what the
+    # zero-order hold costs from what the rate limit costs
     unlimited = dataclasses.replace(hw.export, max_rate_mm_s=UNLIMITED, settle_s=0.0)
     free = export_p(trial.p, problem.horizon_s, stroke, unlimited, problem.phase_width)
-    sim_unlimited = reverify(problem, free.times_s, free.displacement_mm, stroke)
+    sim_unlimited = reverify(dataclasses.replace(problem, motor=None), free.times_s, free.displacement_mm, stroke)
     timing["reverify_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()

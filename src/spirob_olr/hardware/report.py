@@ -209,8 +209,16 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
                      f"{_stat(t['rescale_factor'])} | {_stat(t['duration_s'], '{:.1f}')} | "
                      f"{t['source_successes']}/{t['n']} -> {t['sim_successes_unlimited_rate']}/{t['n']} -> "
                      f"{t['sim_successes']}/{t['n']} |")
-    lines += ["", "Medians with ranges. The middle column replays each p at 100 Hz (zero-order hold) without the "
-              "limit: the step from it to the executed file is what the rate limit (stretch and lead-in) costs."]
+    lines += ["", "Medians with ranges. The middle column replays each p at 100 Hz (zero-order hold) on ideal "
+              "motors, without the limit: the step from it to the executed file is what the rate limit (stretch "
+              "and lead-in) costs."]
+    if hw_summary.get("motor_rate_limit_mm_s") is not None:
+        n_stretched = sum(t["n_rescaled"] for t in S.values())
+        lines += ["", f"The optimizer simulated these motors ({hw_summary['motor_command_rate_hz']:g} Hz hold, "
+                      f"{hw_summary['motor_rate_limit_mm_s']:g} mm/s, `actuation.motor`), so it refined what they "
+                      f"execute: {n_stretched} of {metrics['n_trials']} profiles needed a stretch (the stage "
+                      "checks that none does), and the executed file differs from the refined rollout only by the "
+                      "lead-in from slack and the settling hold."]
     flagged = [x for t in S.values() for x in t["flagged"]]
     lines += ["", "Re-verification replays each file as the motors execute it (zero-order hold at 100 Hz, from "
               "slack, over the whole stretched duration) with the pipeline's own success tests. "

@@ -29,7 +29,8 @@ def replay_file(problem: Problem, times_s: np.ndarray, displacement_mm: np.ndarr
     from the problem's object start and obstacle; the rollout lasts n command periods."""
     engine = engine or problem.engine
     period = float(times_s[1] - times_s[0]) if len(times_s) > 1 else engine.timestep
-    u = zoh_commands(times_s, displacement_mm, stroke_mm, engine.timestep, duration_s=len(times_s) * period)
+    u = zoh_commands(times_s, displacement_mm, stroke_mm, engine.timestep, duration_s=len(times_s) * period,
+                     motor=problem.motor)
     return engine.run(u[None], problem.object_xz, problem.condition.obstacle)
 
 

@@ -52,7 +52,10 @@ class SpiralDesign:
     Joints (one hinge between consecutive units, axis normal to the plane)
         stiffness_base_nm_per_rad: rotational stiffness of the base joint;
             joint ``i`` gets ``k_base * (w_i / w_base) ** stiffness_exponent``.
-        damping_time_s: damping ``c_i = damping_time_s * k_i`` (N m s/rad).
+        damping_ratio: joint ``i`` gets the damping ``c_i = 2 zeta sqrt(k_i I_i)``
+            (N m s/rad) of damping ratio zeta, with I_i the inertia about the
+            hinge of everything distal to it in the straight pose, plus the
+            joint's armature (:func:`distal_inertia`).
         armature_tip_kgm2: rotor-like armature of the tip joint; joint ``i``
             gets ``armature_tip * (w_i / w_tip) ** armature_exponent``. It
             keeps the light distal joints inside their limits under tension.
@@ -75,7 +78,7 @@ class SpiralDesign:
     tendon_max_force_n: float = 60.0
     stiffness_base_nm_per_rad: float = 0.5
     stiffness_exponent: float = 3.0
-    damping_time_s: float = 0.5
+    damping_ratio: float = 1.0
     armature_tip_kgm2: float = 3.0e-5
     armature_exponent: float = 1.0
     joint_limit_fraction: float = 1.0
@@ -85,7 +88,7 @@ class SpiralDesign:
         positive = [
             "length_m", "base_width_m", "tip_width_m", "thickness_m",
             "density_kg_m3", "stroke_mm", "tendon_kp_n_per_m",
-            "tendon_max_force_n", "stiffness_base_nm_per_rad", "damping_time_s",
+            "tendon_max_force_n", "stiffness_base_nm_per_rad", "damping_ratio",
             "joint_limit_fraction",
         ]
         for name in positive:
@@ -148,6 +151,20 @@ def solve_growth_rate(length_m: float, base_width_m: float, tip_width_m: float) 
         else:
             hi = mid
     return 0.5 * (lo + hi)
+
+
+def distal_inertia(length: np.ndarray, width: np.ndarray, mass: np.ndarray) -> np.ndarray:
+    """(n,) kg m^2: inertia of units i..n-1 about hinge i (unit i's proximal end), body straight.
+
+    Each unit is a uniform plate of its centreline length and mean width
+    (length, width, mass: (n,) m, m, kg), centred half a unit past its
+    hinge; the hinge axis is the plate's normal. This is the diagonal of the
+    joint-space inertia matrix in the straight pose (armature aside).
+    """
+    hinge = np.concatenate([[0.0], np.cumsum(length)[:-1]])
+    centre = hinge + 0.5 * length
+    own = mass * (length ** 2 + width ** 2) / 12.0
+    return np.array([np.sum(own[i:] + mass[i:] * (centre[i:] - hinge[i]) ** 2) for i in range(len(length))])
 
 
 @dataclass(frozen=True)
@@ -226,10 +243,11 @@ class UnitGeometry:
         mass = d.density_kg_m3 * d.thickness_m * length * w_mid  # trapezoid prism
         stiffness = d.stiffness_base_nm_per_rad * (w_prox / d.base_width_m) ** d.stiffness_exponent
         armature = d.armature_tip_kgm2 * (w_prox / d.tip_width_m) ** d.armature_exponent
+        inertia = distal_inertia(length, w_mid, mass) + armature
         return cls(
             b=b, a=a, theta0=theta0, delta_theta=delta, gamma=math.exp(b * delta),
             length=length, width_proximal=w_prox, width_distal=w_dist,
             hole_offset=frac * 0.5 * w_mid, mass=mass, stiffness=stiffness,
-            damping=d.damping_time_s * stiffness, armature=armature,
+            damping=2.0 * d.damping_ratio * np.sqrt(stiffness * inertia), armature=armature,
             joint_limit=d.joint_limit_fraction * delta,
         )
