@@ -121,6 +121,7 @@ model:
   val_fraction: 0.15
   seed: 0
   mirror_augment: true
+  successes_only: true
 profile:
   name: quick
   settings:
@@ -130,19 +131,19 @@ profile:
   - throw90
   grasp:
     n_train: 24
-    n_test: 40
+    n_test: 30
     train_seed: 1
     test_seed: 2
     expert_budget: 1000
     refine_budget: 1000
   throw:
     n_train: 5
-    n_test: 10
+    n_test: 8
     train_seed: 3
     test_seed: 4
     expert_budget: 1500
     refine_budget: 1500
-  expert_stop_on_success: false
+  expert_stop_on_success: true
   baselines:
     methods:
     - de
@@ -153,13 +154,13 @@ profile:
     - nearest_cmaes
     settings:
     - grasp
-    n_test: 5
+    n_test: 4
   ablations:
     names:
     - no_wrap
     - no_gap
     - no_nn
-    n_test: 8
+    n_test: 6
 tracking:
   store: mlflow.db
   experiment: spirob-olr

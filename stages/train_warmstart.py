@@ -19,7 +19,12 @@ from spirob_olr.tracking import tracking_uri
 
 def main() -> None:
     cfg = load_params()
-    xi, p = expert_dataset(read_expert_records(cfg))
+    experts = read_expert_records(cfg)
+    if cfg["model"]["successes_only"]:
+        experts = [r for r in experts if r["success"]]
+        if not experts:
+            raise SystemExit("train_warmstart: no expert is a verified success (model.successes_only is true)")
+    xi, p = expert_dataset(experts)
     bounds, config = bounds_from_cfg(cfg), from_mapping(WarmStartConfig, cfg["model"], "model")
     out = ROOT / "models" / "warmstart"
     shutil.rmtree(out, ignore_errors=True)

@@ -8,3 +8,4 @@ batch_size: 32
 val_fraction: 0.15
 seed: 0
 mirror_augment: true   # add mirror images of the training pairs (exact symmetry)
+successes_only: true   # train on verified expert successes only (false: every expert, the paper's D)

@@ -1,25 +1,29 @@
-# The newcomer's default: small but meaningful (about 70 min on 2 cores at 2 ms; 2.5-3 h at the 1 ms default, estimated).
+# The newcomer's default: small but meaningful, sized to run in at most an hour on 2 cores
+# (measured: README). Success rates on tens of conditions have wide intervals; the reports give
+# each rate's Wilson 95 % interval. The paper's counts are in paper.yaml.
 name: quick
 settings: [grasp, throw135, throw45, throw90]
 grasp:
   n_train: 24
-  n_test: 40
+  n_test: 30
   train_seed: 1
   test_seed: 2
   expert_budget: 1000
   refine_budget: 1000
 throw:                         # per direction setting
   n_train: 5
-  n_test: 10
+  n_test: 8
   train_seed: 3
   test_seed: 4
   expert_budget: 1500
   refine_budget: 1500
-expert_stop_on_success: false  # experts keep the best solution within the budget (the paper)
+# experts stop at their first verified success: the warm start trains on verified solutions only,
+# at a fraction of the cost (the paper keeps the best within the budget: paper.yaml)
+expert_stop_on_success: true
 baselines:                     # Table II: other refiners, same NN start and budget (TuRBO-1 is slow per rollout)
   methods: [de, spsa, turbo, nelder_mead, ws_cmaes, nearest_cmaes]
   settings: [grasp]
-  n_test: 5                    # the first 5 grasp test conditions
+  n_test: 4                    # the first 4 grasp test conditions
 ablations:                     # Table III (grasp)
   names: [no_wrap, no_gap, no_nn]
-  n_test: 8
+  n_test: 6

@@ -32,6 +32,10 @@ class WarmStartConfig:
     batch_size: minibatch size (capped at the training-set size).
     val_fraction: share of the pairs held out for validation, in (0, 1).
     seed: seeds the train/val split, the initialization and the shuffling.
+    mirror_augment: add the mirror image of every training pair.
+    successes_only: train on the experts whose kept solution is a verified
+        success (a failed expert's p teaches a command that does not solve
+        its condition); False trains on every expert, as the paper's D.
     Errors name the field as ``model.<field>``, its key in params.yaml.
     """
 
@@ -44,10 +48,12 @@ class WarmStartConfig:
     val_fraction: float = 0.15
     seed: int = 0
     mirror_augment: bool = True
+    successes_only: bool = True
 
     def __post_init__(self) -> None:
-        if not isinstance(self.mirror_augment, bool):
-            raise ValueError(f"model.mirror_augment must be true or false, got {self.mirror_augment!r}")
+        for name in ("mirror_augment", "successes_only"):
+            if not isinstance(getattr(self, name), bool):
+                raise ValueError(f"model.{name} must be true or false, got {getattr(self, name)!r}")
         sizes = self.hidden_sizes
         sizes = tuple(sizes) if isinstance(sizes, Iterable) and not isinstance(sizes, (str, bytes)) else ()
         if not sizes or not all(_is_int(h, 1) for h in sizes):

@@ -2,6 +2,8 @@
 
 from __future__ import annotations
 
+import math
+
 from typing import Any, Mapping, Optional
 
 from ..actuation import PARAM_LAYOUT
@@ -51,6 +53,21 @@ def _pct(value: Optional[float]) -> str:
     return "n/a" if value is None else f"{100 * value:.1f} %"
 
 
+def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
+    """Wilson score interval (95 % for z = 1.96) of a success rate k / n; (0, 1) for n = 0."""
+    if n <= 0:
+        return 0.0, 1.0
+    p = k / n
+    centre, half = p + z * z / (2 * n), z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
+    return max(0.0, (centre - half) / (1 + z * z / n)), min(1.0, (centre + half) / (1 + z * z / n))
+
+
+def _rate(k: int, n: int) -> str:
+    """'k/n (p %, 95 % CI lo-hi %)': our success rates, with the Wilson interval their count allows."""
+    lo, hi = wilson_interval(k, n)
+    return f"{k}/{n} ({_pct(k / n if n else None)}; 95 % CI {100 * lo:.0f}-{100 * hi:.0f} %)"
+
+
 def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[str, Any],
                  warmstart: Mapping[str, Any], refine: Mapping[str, Any], timing: Mapping[str, Any],
                  budgets: Mapping[str, int], verify_divisor: int) -> str:
@@ -87,7 +104,7 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         "",
         "| | success | training time | inference time per condition | median rollouts to success |",
         "| --- | --- | --- | --- | --- |",
-        f"| ours | {wins}/{n} ({_pct(rate)}) | {_num(train_time, '{:.1f} s')} | {_num(infer, '{:.2f} s')} "
+        f"| ours | {_rate(wins, n)} | {_num(train_time, '{:.1f} s')} | {_num(infer, '{:.2f} s')} "
         f"| {_num(med)} (90th pct {_num(refine['p90_evals_to_success'])}) |",
         f"| paper | {PAPER['grasp_successes']}/{PAPER['grasp_test']} ({_pct(paper_rate)}) "
         f"| {PAPER['grasp_train_time_s']} s | {PAPER['grasp_inference_time_s']} s | {PAPER['median_rollouts_nn']} |",
@@ -95,9 +112,10 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         f"- NN prediction executed directly, without refinement: {refine['nn_direct_successes']}/{n} "
         f"({_pct(refine['nn_direct_success_rate'])}); mean cost {refine['nn_direct_mean_cost']:.3f} "
         f"(refined: {refine['refined_mean_best_cost']:.3f}).",
-        f"- Experts (CMA-ES from the neutral start, {budgets['expert']} rollouts each, the best found kept as "
-        f"p^CMA): {experts['successes']}/{experts['n']} kept solutions pass the success test; all "
-        f"{experts['n']} are used for training.",
+        f"- Experts (CMA-ES from the neutral start, at most {budgets['expert']} rollouts each): "
+        f"{experts['successes']}/{experts['n']} kept solutions are verified successes; "
+        f"{_num(warmstart.get('n_pairs_by_task', {}).get('grasp'))} grasp pairs train the warm start "
+        "(`model.successes_only`).",
         f"- Refinement budget: {budgets['refine']} rollouts per test condition (the NN prediction counts as the "
         "first); stop at the first success.",
         f"- Warm-start validation error (unit-box MAE over all 24 parameters, one model for every setting): "
@@ -199,7 +217,7 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
         paper = PAPER_TABLE_II.get(name, {}).get("cmaes")
         label = _setting_label(name, spec)
         lines.append(
-            f"| {label} | ours | {r['successes']}/{r['n']} ({_pct(r['success_rate'])}) "
+            f"| {label} | ours | {_rate(r['successes'], r['n'])} "
             f"| {_num(r.get('mean_direction_error_deg'), '{:.1f} deg')} "
             f"| {_num(r.get('mean_release_speed_mps'), '{:.2f} m/s')} "
             f"(median {_num(r.get('median_release_speed_mps'), '{:.2f}')}; v_min {spec['v_min_mps']}; "
@@ -298,7 +316,7 @@ def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[s
                   "| --- " * (8 if is_throw else 6) + "|"]
         for method, m in methods.items():
             paper = PAPER_TABLE_II.get(setting, {}).get(method)
-            ours = [METHOD_LABELS.get(method, method), f"{m['successes']}/{m['n']} ({_pct(m['success_rate'])})"]
+            ours = [METHOD_LABELS.get(method, method), _rate(m['successes'], m['n'])]
             if is_throw:
                 ours.append(_num(m.get("mean_direction_error_deg"), "{:.1f} deg"))
             ours += [_num(m.get("median_evals_to_success")), _num(m.get("median_wall_time_s"), "{:.1f} s")]
@@ -320,7 +338,7 @@ def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[s
                   "| paper: success | paper: computation time |", "| --- | --- | --- | --- | --- | --- |"]
         for name, m in table3.items():
             paper = PAPER_TABLE_III.get(name)
-            lines.append(f"| {ABLATION_LABELS.get(name, name)} | {m['successes']}/{m['n']} ({_pct(m['success_rate'])}) "
+            lines.append(f"| {ABLATION_LABELS.get(name, name)} | {_rate(m['successes'], m['n'])} "
                          f"| {_num(m.get('median_wall_time_s'), '{:.1f} s')} "
                          f"| {_num(m.get('median_evals_to_success'))} "
                          f"| {paper[0]}/{paper[1]} ({_pct(paper[0] / paper[1])}) | {paper[2]} s |" if paper else "")

@@ -1,0 +1,99 @@
+"""Do the refined successes survive a model that is a little wrong? Eight seeded perturbed models.
+
+Takes the verified successes of the committed refinement records
+(results/refine_eval/<setting>/cmaes/*.json) and judges each kept p again,
+with the one verdict (re-check at timestep / divisor), on 8 perturbed models.
+Each model draws, uniformly and independently (seeded):
+
+* robot mass (``robot.density_kg_m3``) and object mass, x [0.8, 1.2] each;
+* joint stiffness (``robot.stiffness_base_nm_per_rad``), x [0.8, 1.2];
+* object friction, against the robot and the table, x [0.7, 1.3] each;
+* object start, shifted by [-5, 5] mm in x and in z.
+
+Prints and reports the share of successes that still succeed, per setting
+and per model. No target yet (issue 20): the next step is to optimize for it.
+
+    python benchmarks/robustness.py [--models 8] [--seed 0] [overrides...]
+"""
+
+from __future__ import annotations
+
+import argparse
+import dataclasses
+from pathlib import Path
+
+import numpy as np
+
+from report_io import ROOT, write_benchmark_report
+from spirob_olr.cli import load_config
+from spirob_olr.conditions import TaskCondition
+from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.pipeline.parallel import read_record
+from spirob_olr.sim import RolloutEngine
+from spirob_olr.verdict import judge_kept
+
+
+def perturbation(rng: np.random.Generator) -> dict:
+    return {"robot_mass": rng.uniform(0.8, 1.2), "object_mass": rng.uniform(0.8, 1.2),
+            "stiffness": rng.uniform(0.8, 1.2), "contact_friction": rng.uniform(0.7, 1.3),
+            "table_friction": rng.uniform(0.7, 1.3), "dx_mm": rng.uniform(-5, 5), "dz_mm": rng.uniform(-5, 5)}
+
+
+def perturbed_cfg(cfg: dict, k: dict) -> dict:
+    robot, obj = dict(cfg["robot"]), dict(cfg["object"])
+    robot["density_kg_m3"] *= k["robot_mass"]
+    robot["stiffness_base_nm_per_rad"] *= k["stiffness"]
+    obj["mass_kg"] *= k["object_mass"]
+    obj["contact_friction"] *= k["contact_friction"]
+    obj["table_friction"] *= k["table_friction"]
+    return {**cfg, "robot": robot, "object": obj}
+
+
+def shifted(cond: TaskCondition, k: dict) -> TaskCondition:
+    return dataclasses.replace(cond, object_x_m=cond.object_x_m + k["dx_mm"] / 1e3,
+                               object_z_m=cond.object_z_m + k["dz_mm"] / 1e3)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--models", type=int, default=8)
+    parser.add_argument("--seed", type=int, default=0)
+    parser.add_argument("--results", type=Path, default=ROOT / "results" / "refine_eval")
+    args, overrides = parser.parse_known_args()
+    cfg = load_config(overrides)
+    records = {}
+    for setting in cfg["profile"]["settings"]:
+        folder = args.results / setting / "cmaes"
+        rs = [read_record(p) for p in sorted(folder.glob("*.json"))]
+        records[setting] = [r for r in rs if r["success"]]
+        if not rs:
+            raise SystemExit(f"no refinement records under {folder}: run `dvc repro refine_eval` first")
+    rng = np.random.default_rng(args.seed)
+    models = [perturbation(rng) for _ in range(args.models)]
+    rows = []
+    for m, k in enumerate(models):
+        pcfg = perturbed_cfg(cfg, k)
+        engine = RolloutEngine(scene_from_cfg(pcfg), nthread=cfg["parallel"]["nthread"])
+        row = {"model": m, **{key: round(float(v), 3) for key, v in k.items()}}
+        for setting, rs in records.items():
+            kept = sum(judge_kept(problem_from_cfg(pcfg, engine, shifted(TaskCondition.from_dict(r["condition"]), k)),
+                                  np.asarray(r["p"])).success for r in rs)
+            row[setting] = f"{kept}/{len(rs)}"
+        rows.append(row)
+        print(" ".join(f"{key}={val}" for key, val in row.items()), flush=True)
+    total = {s: sum(int(r[s].split("/")[0]) for r in rows) for s in records}
+    share = ", ".join(f"{s} {total[s]}/{len(records[s]) * len(models)} "
+                      f"({total[s] / max(1, len(records[s]) * len(models)):.0%})" for s in records)
+    print("still succeeding:", share)
+    write_benchmark_report(
+        "robustness", cfg, overrides,
+        intro=(f"The verified successes of results/refine_eval (per setting: "
+               f"{', '.join(f'{s} {len(rs)}' for s, rs in records.items())}) judged again on {len(models)} perturbed "
+               f"models (seed {args.seed}; factors per model in the table: robot and object mass x[0.8, 1.2], joint "
+               f"stiffness x[0.8, 1.2], friction x[0.7, 1.3], object start +-5 mm). Still succeeding over all "
+               f"models: {share}."),
+        rows=rows)
+
+
+if __name__ == "__main__":
+    main()
