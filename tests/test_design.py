@@ -109,3 +109,20 @@ def test_unknown_config_keys_are_rejected_with_their_name():
         from_mapping(SpiralDesign, {"lenght_m": 0.4}, "robot")
     with pytest.raises(DesignError, match=r"object\.colour"):
         scene_from_cfg({"object": {"colour": "red"}})
+
+
+def test_joint_damping_has_the_configured_damping_ratio_against_mujocos_inertia():
+    """c_i = 2 zeta sqrt(k_i I_i), with I_i the joint-space inertia MuJoCo computes for the straight body."""
+    from spirob_olr.sim import RolloutEngine
+
+    for zeta in (0.3, 1.0):
+        engine = RolloutEngine(SceneSpec(design=SpiralDesign(damping_ratio=zeta)))
+        m, d = engine.model, mujoco.MjData(engine.model)
+        mujoco.mj_forward(m, d)
+        inertia = np.zeros((m.nv, m.nv))
+        mujoco.mj_fullM(m, d, inertia)
+        for i in range(engine.n_units):
+            j = m.joint(f"joint{i}")
+            dof = m.jnt_dofadr[j.id]
+            ratio = m.dof_damping[dof] / (2 * np.sqrt(m.jnt_stiffness[j.id] * inertia[dof, dof]))
+            assert ratio == pytest.approx(zeta, rel=2e-3), i
