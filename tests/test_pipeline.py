@@ -153,9 +153,10 @@ def test_smoke_pipeline_reproduces(tmp_path):
     # the hardware protocol ran on the twin and says so
     hardware = metrics["hardware.json"]
     assert hardware["n_trials"] >= 1 and "simulated twin" in (a / "reports" / "hardware.md").read_text()
-    # one warm-start model trained on the experts of both tasks
-    assert metrics["warmstart.json"]["n_pairs_by_task"] == {"grasp": params["profile"]["grasp"]["n_train"],
-                                                           "throw": params["profile"]["throw"]["n_train"]}
+    # one warm-start model trained on the verified expert successes of both tasks (model.successes_only)
+    assert params["model"]["successes_only"]
+    assert metrics["warmstart.json"]["n_pairs_by_task"] == {"grasp": metrics["experts/grasp.json"]["successes"],
+                                                           "throw": metrics["experts/throw90.json"]["successes"]}
 
 
 def test_baselines_start_where_they_should_and_spend_the_same_budget(cfg, tmp_path):
