@@ -234,7 +234,7 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
                      f"{r.get('n_released', 0)}/{r['n']} kept solutions release the object; experts "
                      f"{e['successes']}/{e['n']} kept solutions succeed.")
     lines += [
-        f"- Budgets: experts {budgets['expert']} rollouts from the neutral start (best found kept), refinement "
+        f"- Budgets: experts at most {budgets['expert']} rollouts from the neutral start, refinement "
         f"{budgets['refine']} rollouts from the NN prediction (which counts as the first), stop at the first "
         "success. Direction error and speed are those of the kept solution (first success, else the best "
         "found), averaged over the trials with a release.",
@@ -244,13 +244,20 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
         "## Where and why our numbers differ from the paper",
         "",
         "The paper's robot, cable model, timestep, cost weights and budgets are not fully specified; ours are "
-        "stated in `conf/`. " + (_HINGE_TEXT if speed_hinge else _PAPER_SPEED_TEXT)
+        "stated in `conf/`. " + _MOTOR_TEXT + (_HINGE_TEXT if speed_hinge else _PAPER_SPEED_TEXT)
         + (_ANGLE_TEXT if direction_angle else "")
         + f" Every success must also pass at the timestep / {verify_divisor}. " + ("" if profile == "paper" else
                                  f"This is the `{profile}` profile: few training and test conditions per "
                                  "direction, so each rate has a wide confidence interval."),
     ]
     return "\n".join(lines) + "\n"
+
+
+_MOTOR_TEXT = ("Our tendon motors are simulated inside every rollout as the paper's hardware has them (100 Hz "
+               "hold, cables at most 80 mm/s, `actuation.motor`); the paper's simulation had no such limit and "
+               "stretched its commands in time at export. Our throws must therefore reach v_min at the motors' "
+               "speed, which most searches within the budget do not; what they find transfers to the executed "
+               "file unchanged (reports/hardware.md). ")
 
 
 def _setting_label(name: str, spec: Mapping[str, Any]) -> str:
