@@ -1,9 +1,10 @@
 """A fresh clone holds everything behind the tables (issue 21): real git, real DVC, in a temporary clone.
 
 1. ``dvc status`` is clean; 2. ``dvc repro --dry`` would run no stage;
-3. ``dvc repro -f report`` regenerates ``reports/``, ``metrics/`` and
-``plots/anytime`` byte for byte (wall-clock files under ``metrics/timing/``
-aside: the report stage does not write them anyway).
+3. ``dvc repro -f -s report`` regenerates ``reports/``, ``metrics/`` and
+``plots/anytime`` byte for byte. ``-s`` forces the report stage alone: a plain
+``-f`` forces every stage upstream too, and the warm start's retraining then
+measures a new wall-clock training time, which the reports quote.
 
 Skipped, saying why, when ``dvc status`` in this checkout is not clean: the
 committed results are then stale, and a clone cannot be clean either (rerun
@@ -82,7 +83,7 @@ def test_dvc_repro_has_nothing_to_do_on_a_fresh_clone(clone, env):
 def test_the_report_stage_regenerates_reports_and_metrics_byte_identically(clone, env):
     before, lock = snapshot(clone), (clone / "dvc.lock").read_bytes()
     assert any(name.startswith("reports/") and name.endswith(".md") for name in before)
-    dvc(["repro", "-f", "report"], clone, env)
+    dvc(["repro", "-f", "-s", "report"], clone, env)
     after = snapshot(clone)
     differ = sorted(name for name in before.keys() | after.keys() if before.get(name) != after.get(name))
     assert not differ, f"regenerated differently: {differ}"

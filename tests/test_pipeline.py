@@ -88,12 +88,17 @@ def test_bad_values_fail_before_work_with_the_key_named(override, key):
     assert key in str(err.value)
 
 
+# the committed quick-profile outputs: a copy that runs another profile starts without them
+PIPELINE_OUTPUTS = ("data/", "results/", "models/", "metrics/", "plots/", "reports/")
+
+
 def _copy_repo(dst: Path) -> None:
-    """Tracked and untracked-but-not-ignored files of the checkout, committed in a fresh git repo."""
+    """Tracked and untracked-but-not-ignored files of the checkout, committed in a fresh git repo, without the
+    pipeline's committed outputs (``PIPELINE_OUTPUTS``), so the copy's own runs are all it holds."""
     files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, check=True,
                            capture_output=True, text=True).stdout.split()
     for rel in files:
-        if (ROOT / rel).is_file():
+        if (ROOT / rel).is_file() and not rel.startswith(PIPELINE_OUTPUTS):
             (dst / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(ROOT / rel, dst / rel)
     for cmd in (["git", "init", "-q"], ["git", "add", "-A"],

@@ -115,9 +115,9 @@ def test_render_rollout_writes_mp4_and_gif(engine, tmp_path):
 
 
 def _strike(engine, horizon=1.2):
-    """A 0.4 s pull to u_L = 0.75 that strikes an object at (-0.08, 0.35) m: released at about 1.4 m/s."""
+    """A 0.3 s pull to u_L = 0.9 that strikes an object at (-0.08, 0.35) m: released at about 1.7 m/s."""
     t = np.arange(engine.nstep_for(horizon)) * engine.timestep
-    return np.stack([0.75 * np.clip((t - 0.1) / 0.4, 0, 1), 0 * t], axis=-1)
+    return np.stack([0.9 * np.clip((t - 0.1) / 0.3, 0, 1), 0 * t], axis=-1)
 
 
 def test_the_release_velocity_from_the_video_matches_the_simulator(engine, tmp_path):

@@ -7,8 +7,8 @@ grasp:
   n_test: 4
   train_seed: 1
   test_seed: 2
-  expert_budget: 160           # CMA-ES rollouts per training condition (neutral start)
-  refine_budget: 160           # rollouts per test condition (NN warm start included)
+  expert_budget: 256           # CMA-ES rollouts per training condition (neutral start); 2 of the 4 succeed
+  refine_budget: 256           # rollouts per test condition (NN warm start included)
 throw:
   n_train: 2
   n_test: 2

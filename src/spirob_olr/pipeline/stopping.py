@@ -4,10 +4,10 @@
 
 - asks Linux to send this process SIGTERM when its parent dies (``prctl(PR_SET_PDEATHSIG)``), so a
   stage dies with the ``dvc repro`` that started it (DVC does not forward SIGTERM to its stage);
-- turns SIGTERM and SIGINT into :class:`StopRequested` (a ``SystemExit`` with code 143 or 130, no
-  traceback), raised in the main thread, so ``finally`` blocks and context managers run:
-  joblib aborts its loky workers (it kills them on any exception while results are awaited), dask's
-  cluster context closes, and the MLflow run ends ``KILLED`` (``tracking.start_stage_run``);
+- on SIGTERM or SIGINT terminates the worker processes at once, then raises :class:`StopRequested` (a
+  ``SystemExit`` with code 143 or 130, no traceback) in the main thread, so ``finally`` blocks and context
+  managers run: joblib gives up on its dead workers, dask's cluster context closes, and the MLflow run ends
+  ``KILLED`` (``tracking.start_stage_run``);
 - at exit after such a stop, terminates any descendant process still alive (a worker nobody
   aborted), sparing the resource trackers, which exit by themselves with this process.
 
@@ -92,6 +92,9 @@ def _on_stop_signal(signum: int, frame) -> None:
         return
     _stopping = True
     print(f"stopping: {signal.Signals(signum).name} received", file=sys.stderr, flush=True)
+    # workers first: joblib would otherwise wait for the conditions they are running (a whole condition, on a
+    # loaded machine tens of seconds); their records are written atomically, so a kill loses only unfinished work
+    terminate_descendants(timeout_s=1.0)
     raise StopRequested(signum)
 
 
