@@ -110,7 +110,9 @@ def _smoke(dst: Path) -> str:
     env = {**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}",
            "SPIROB_OLR_QUIET": "1", "MLFLOW_DISABLE_TELEMETRY": "true"}
     _copy_repo(dst)
-    subprocess.run([sys.executable, "-m", "spirob_olr.cli", "compose-params", "profile=smoke"], cwd=dst, env=env,
+    # one hardware trial per setting, not the default nine: the twin's videos dominate the smoke run's time
+    subprocess.run([sys.executable, "-m", "spirob_olr.cli", "compose-params", "profile=smoke",
+                    "hardware.trials.n_grasp=1", "hardware.trials.n_throw_per_direction=1"], cwd=dst, env=env,
                    check=True)
     subprocess.run(["dvc", "repro", "-q"], cwd=dst, env=env, check=True)
     return subprocess.run(["dvc", "repro"], cwd=dst, env=env, check=True, capture_output=True, text=True).stdout

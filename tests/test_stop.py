@@ -131,7 +131,10 @@ def _start(repo: Path, cmd: list[str]) -> subprocess.Popen:
     """``cmd`` in ``repo``, stderr to a file (a pipe nobody reads could block the process)."""
     log = repo / f"stderr-{time.monotonic_ns()}.txt"
     with open(log, "w") as f:
-        proc = subprocess.Popen(cmd, cwd=repo, env=_env(), stdout=subprocess.DEVNULL, stderr=f, text=True)
+        # SIGINT at its default, as in a terminal: a test run in the background (`nohup ... &`) inherits it
+        # ignored, and a stage keeps an ignored SIGINT ignored (pipeline/stopping.py)
+        proc = subprocess.Popen(cmd, cwd=repo, env=_env(), stdout=subprocess.DEVNULL, stderr=f, text=True,
+                                preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     proc.log = log
     return proc
 
