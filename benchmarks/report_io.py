@@ -36,7 +36,8 @@ def write_benchmark_report(name: str, cfg: Mapping[str, Any], overrides: Sequenc
     and refresh the index; returns the markdown path."""
     OUT.mkdir(parents=True, exist_ok=True)
     dirty = bool(_git("status", "--porcelain", "--untracked-files=no"))
-    meta = {"benchmark": name, "commit": _git("rev-parse", "--short", "HEAD") + (" (uncommitted changes)" if dirty else ""),
+    commit = _git("rev-parse", "--short", "HEAD") + (" (uncommitted changes)" if dirty else "")
+    meta = {"benchmark": name, "commit": commit,
             "overrides": list(overrides), "run_at_utc": datetime.datetime.now(datetime.timezone.utc).strftime(
                 "%Y-%m-%d %H:%M"), "timestep_s": cfg["sim"]["timestep_s"]}
     (OUT / f"{name}.json").write_text(json.dumps({**meta, "intro": intro, "rows": list(rows)}, indent=2,
