@@ -21,10 +21,10 @@ import dataclasses
 
 import numpy as np
 
-from report_io import write_benchmark_report
+from report_io import uniform_params, write_benchmark_report
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import bounds_from_cfg, problem_from_cfg, scene_from_cfg
+from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.sim import RolloutEngine
 
 GRASP_OBJECT, FAR_AWAY, STRIKE_OBJECT = (-0.04, 0.40), (0.35, 0.45), (0.125, 0.30)
@@ -72,9 +72,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args, overrides = parser.parse_known_args()
     cfg = load_config(overrides)
-    bounds = bounds_from_cfg(cfg)
-    params = bounds.lower + np.random.default_rng(args.seed).uniform(size=(args.samples, 24)) * (
-        bounds.upper - bounds.lower)
+    params = uniform_params(cfg, args.samples, args.seed)
     rows = []
     for zeta in args.ratios:
         rows.append(measure(cfg, zeta, params))

@@ -1,4 +1,6 @@
-"""Benchmarks write their own figures: reports/benchmarks/<name>.{json,md}, indexed in reports/benchmarks.md.
+"""Shared by the benchmarks: their random parameter draws, and their reports.
+
+Benchmarks write their own figures: reports/benchmarks/<name>.{json,md}, indexed in reports/benchmarks.md.
 
 Figures are never pasted by hand: every run of a benchmark rewrites its
 report with the commit, the overrides it ran with and the time it ran.
@@ -13,8 +15,19 @@ import subprocess
 from pathlib import Path
 from typing import Any, Mapping, Sequence
 
+import numpy as np
+
+from spirob_olr.config import bounds_from_cfg
+
 ROOT = Path(__file__).resolve().parents[1]
 OUT = ROOT / "reports" / "benchmarks"
+
+
+def uniform_params(cfg: Mapping[str, Any], n: int, seed: int) -> np.ndarray:
+    """(n, 24) parameter vectors drawn uniformly in the configured search box (``actuation.bounds``)."""
+    bounds = bounds_from_cfg(cfg)
+    return bounds.lower + np.random.default_rng(seed).uniform(size=(n, bounds.lower.size)) * (
+        bounds.upper - bounds.lower)
 
 
 def _git(*args: str) -> str:

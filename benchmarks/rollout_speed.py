@@ -32,10 +32,10 @@ import time
 import mujoco
 import numpy as np
 
-from report_io import write_benchmark_report
+from report_io import uniform_params, write_benchmark_report
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import bounds_from_cfg, problem_from_cfg, scene_from_cfg
+from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.sim import RolloutEngine
 
 CONDITION = TaskCondition.grasp(-0.04, 0.40)
@@ -91,8 +91,7 @@ def main() -> None:
     rows = []
     for name, extra in (("pipeline", []), ("baseline", BASELINE)):
         cfg = load_config([*overrides, *extra])
-        bounds = bounds_from_cfg(cfg)
-        params = bounds.lower + np.random.default_rng(0).uniform(size=(args.batch, 24)) * (bounds.upper - bounds.lower)
+        params = uniform_params(cfg, args.batch, 0)
         rows.append({"model": name, **measure(cfg, params, args.threads, args.repeats)})
         r = rows[-1]
         print(f"{name:8s}: dt {r['timestep_ms']:.2f} ms, rate limit {r['rate_limit_mm_s']} mm/s: "

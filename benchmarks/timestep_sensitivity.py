@@ -24,10 +24,10 @@ import dataclasses
 
 import numpy as np
 
-from report_io import write_benchmark_report
+from report_io import uniform_params, write_benchmark_report
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import bounds_from_cfg, problem_from_cfg, scene_from_cfg
+from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.objectives import release_direction_error_deg, release_velocity_of
 from spirob_olr.sim import RolloutEngine
 
@@ -75,9 +75,7 @@ def main() -> None:
     parser.add_argument("--seed", type=int, default=0)
     args, overrides = parser.parse_known_args()
     cfg = load_config(overrides)
-    bounds = bounds_from_cfg(cfg)
-    params = bounds.lower + np.random.default_rng(args.seed).uniform(size=(args.samples, 24)) * (
-        bounds.upper - bounds.lower)
+    params = uniform_params(cfg, args.samples, args.seed)
     rows = []
     for dt in sorted(args.timesteps):
         row = measure(cfg, dt, params)
