@@ -54,6 +54,7 @@ def _run(*args, env=None):
                           cwd=ROOT, timeout=300, env={**os.environ, **(env or {})})
 
 
+@pytest.mark.slow  # three CLI processes: ~15 s
 def test_the_traceback_only_with_verbose_or_hydra_full_error():
     quiet = _run("solve", "budget=abc")
     assert quiet.returncode == EXIT_BAD_INPUT and "Traceback" not in quiet.stderr

@@ -31,16 +31,10 @@ from spirob_olr.pipeline.physics import PROBE_OBJECT
 from spirob_olr.problem import Problem
 from spirob_olr.robot import SceneSpec
 from spirob_olr.robot.design import DesignError
-from spirob_olr.sim import RolloutEngine
 
 STROKE = 320.0
 SPEC = ExportSpec()  # 100 Hz, 80 mm/s, 20 fine samples per period, 0.5 s settle
 T = 3.5
-
-
-@pytest.fixture(scope="module")
-def engine():
-    return RolloutEngine(SceneSpec(), nthread=2)
 
 
 # ---------------------------------------------------------------- export

@@ -19,6 +19,8 @@ from spirob_olr.tracking import flatten_params
 
 GRASPS = [(-0.04, 0.40), (-0.12, 0.15)]
 
+pytestmark = pytest.mark.slow  # real stage runs in a copy of the repository
+
 
 @pytest.fixture(scope="module")
 def repo(tmp_path_factory) -> Path:

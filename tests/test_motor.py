@@ -10,8 +10,6 @@ from spirob_olr.conditions import TaskCondition
 from spirob_olr.hardware.export import export_p, sample_rate_mm_s, zoh_commands
 from spirob_olr.hardware.spec import ExportSpec
 from spirob_olr.problem import Problem
-from spirob_olr.robot import SceneSpec
-from spirob_olr.sim import RolloutEngine
 
 MOTOR = MotorSpec(command_rate_hz=100.0, rate_limit_mm_s=80.0, stroke_mm=320.0, start_limit=0.5)
 T = 3.5
@@ -64,11 +62,6 @@ def test_bad_motor_settings_are_named():
         MotorSpec(command_rate_hz=100.0, rate_limit_mm_s=-1.0, stroke_mm=320.0, start_limit=0.5)
     with pytest.raises(ValueError, match="command_rate_hz"):
         MotorSpec(command_rate_hz=0.0, rate_limit_mm_s=80.0, stroke_mm=320.0, start_limit=0.5)
-
-
-@pytest.fixture(scope="module")
-def engine():
-    return RolloutEngine(SceneSpec(), nthread=2)
 
 
 def test_the_rollout_runs_what_the_motors_execute_and_the_export_needs_no_stretch(engine):

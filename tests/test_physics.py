@@ -18,11 +18,6 @@ FAR_AWAY = (0.35, 0.45)  # object parked outside the robot's sweep
 GRASP_OBJECT = (-0.04, 0.40)  # in reach on the left, beside the distal third of the body
 
 
-@pytest.fixture(scope="module")
-def engine():
-    return RolloutEngine(SceneSpec(), nthread=2)
-
-
 def ramp(engine, duration_s, left=1.0, right=0.0, horizon_s=HORIZON_S):
     """(nstep, 2) commands ramping linearly from 0 to (left, right) over duration_s."""
     return ramp_commands(engine, horizon_s, duration_s, left, right)

@@ -15,11 +15,6 @@ from spirob_olr.robot import SceneSpec, SimOptions, SpiralDesign
 from spirob_olr.sim import RolloutEngine
 
 
-@pytest.fixture(scope="module")
-def engine():
-    return RolloutEngine(SceneSpec(), nthread=2)
-
-
 def left_curl_p():
     """p whose commands are the constant (u_L, u_R) = (1, 0): b0 = 1/2, kappa g s = 1/2."""
     p = neutral_p()

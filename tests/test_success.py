@@ -5,15 +5,9 @@ import pytest
 
 from spirob_olr.objectives import ObjectiveWeights, a_wrap, grasp_cost
 from spirob_olr.pipeline.physics import PROBE_OBJECT, ramp_commands
-from spirob_olr.robot import SceneSpec
-from spirob_olr.sim import RolloutEngine, Trajectory
+from spirob_olr.sim import Trajectory
 from spirob_olr.success import (GraspSuccessSpec, angular_coverage_rad, grasp_enclosure, grasp_retention,
                                 grasp_success)
-
-
-@pytest.fixture(scope="module")
-def engine():
-    return RolloutEngine(SceneSpec(), nthread=2)
 
 
 @pytest.fixture(scope="module")

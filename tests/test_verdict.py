@@ -14,8 +14,6 @@ from spirob_olr.hardware.verify import reverify
 from spirob_olr.pipeline.physics import PROBE_OBJECT
 from spirob_olr.pipeline.solve import commands_at_rate
 from spirob_olr.problem import Problem
-from spirob_olr.robot import SceneSpec
-from spirob_olr.sim import RolloutEngine
 from spirob_olr.success import GraspSuccessSpec
 from spirob_olr.verdict import judge_kept, judge_replay
 
@@ -76,11 +74,6 @@ def test_the_deciders_check_sees_a_second_verdict(tmp_path):
     assert success_deciders(fake) == ["rogue.py:2 .score() with the success test",
                                   "rogue.py:3 self.problem.evaluate() with the success test",
                                   "rogue.py:5 grasp_success()"]
-
-
-@pytest.fixture(scope="module")
-def engine():
-    return RolloutEngine(SceneSpec(), nthread=2)
 
 
 def _curl_p(s0, a, gamma0=0.0):

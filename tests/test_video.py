@@ -19,7 +19,6 @@ from spirob_olr.hardware.video_eval import evaluate_frames, evaluate_video
 from spirob_olr.objectives import find_release, release_direction_error_deg
 from spirob_olr.pipeline.physics import PROBE_OBJECT, ramp_commands
 from spirob_olr.robot import SceneSpec
-from spirob_olr.sim import RolloutEngine
 from spirob_olr.success import GraspSuccessSpec
 from spirob_olr.viz.video import OffscreenRenderer, frame_indices, render_rollout, render_states, twin_model
 
@@ -36,11 +35,6 @@ def pinhole_px(xz, height_above_plane=0.0):
     d = CAM_Y - height_above_plane
     return np.column_stack([(SIZE - 1) / 2 + FOCAL_PX * xz[:, 0] / d,
                             (SIZE - 1) / 2 + FOCAL_PX * (xz[:, 1] - CAM_Z) / d])
-
-
-@pytest.fixture(scope="module")
-def engine():
-    return RolloutEngine(SceneSpec(), nthread=2)
 
 
 @pytest.fixture(scope="module")
