@@ -122,6 +122,7 @@ model:
   seed: 0
   mirror_augment: true
   successes_only: true
+  start: mlp
 profile:
   name: quick
   settings:

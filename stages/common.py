@@ -14,8 +14,9 @@ from typing import Any, Iterable
 import yaml
 
 from spirob_olr.conditions import TaskCondition
+from spirob_olr.pipeline import warmstart
 from spirob_olr.pipeline.checks import check_config
-from spirob_olr.pipeline.parallel import read_records, write_json_atomic
+from spirob_olr.pipeline.parallel import write_json_atomic
 from spirob_olr.pipeline.stopping import arm_clean_stop
 from spirob_olr.tracking import configure, git_commit, log_outputs, nested_run, start_stage_run, tracking_uri
 
@@ -37,27 +38,28 @@ def read_json(path: Path) -> Any:
     return json.loads(Path(path).read_text())
 
 
+MODEL_DIR = ROOT / "models" / "warmstart"
+
+
 def read_conditions(path: Path) -> list[TaskCondition]:
     """A condition set written by the sample_conditions stage."""
-    return [TaskCondition.from_dict(d) for d in read_json(path)]
+    return warmstart.read_conditions(path)
 
 
 def read_expert_records(cfg: dict) -> list[dict]:
     """The expert records of every setting of the profile, in training-condition order."""
-    records = []
-    for setting in cfg["profile"]["settings"]:
-        train = read_conditions(ROOT / "data" / "conditions" / setting / "train.json")
-        records += read_records(ROOT / "data" / "experts" / setting, [c.condition_id for c in train])
-    return records
+    return warmstart.read_expert_records(ROOT / "data" / "conditions", ROOT / "data" / "experts",
+                                         cfg["profile"]["settings"])
 
 
 def nn_starts(conditions: list[TaskCondition]):
-    """(n, 24) warm-start predictions p_hat of the trained model for ``conditions``."""
-    import numpy as np
+    """(n, 24) the paper's warm start: the trained MLP's predictions p_hat for ``conditions``."""
+    return warmstart.load_warm_start(MODEL_DIR).propose(conditions, "mlp")
 
-    from spirob_olr.learn import WarmStartModel
 
-    return WarmStartModel.load(ROOT / "models" / "warmstart").predict(np.stack([c.xi for c in conditions]))
+def warm_starts(cfg: dict, conditions: list[TaskCondition]):
+    """(n, 24) the configured warm start (``model.start``) of the trained model directory for ``conditions``."""
+    return warmstart.load_warm_start(MODEL_DIR).propose(conditions, cfg["model"]["start"])
 
 
 def metric_files(relative: str) -> list[Path]:

@@ -1,8 +1,9 @@
-"""DVC stage ``refine_eval@<setting>``: NN warm start + CMA-ES refinement on every test condition (resumable)."""
+"""DVC stage ``refine_eval@<setting>``: warm start (``model.start``) + CMA-ES refinement on every test condition
+(resumable)."""
 
 import sys
 
-from common import (ROOT, load_params, log_condition_run, metric_files, nn_starts, read_conditions, stage_run,
+from common import (ROOT, load_params, log_condition_run, metric_files, read_conditions, stage_run, warm_starts,
                     write_refine_metrics)
 
 from spirob_olr.pipeline.refine import refine_conditions
@@ -11,7 +12,7 @@ from spirob_olr.pipeline.refine import refine_conditions
 def main(setting: str) -> None:
     cfg = load_params()
     test = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")
-    starts = nn_starts(test)
+    starts = warm_starts(cfg, test)
     with stage_run(cfg, f"refine_eval@{setting}", outputs=metric_files(f"refine/{setting}")):
         records = refine_conditions(cfg, test, starts, ROOT / "results" / "refine_eval" / setting / "cmaes", setting,
                                     on_record=log_condition_run)

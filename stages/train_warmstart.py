@@ -1,5 +1,7 @@
 """DVC stage: one Lightning MLP xi -> p on the experts of every setting (weights as safetensors + JSON).
 
+The model directory also keeps the training pairs (``training_pairs.json``) for the nearest-expert starts.
+
 Also measures whether one model per task would predict better than the joint,
 task-conditioned model (held-out error per task), and reports it.
 """
@@ -13,17 +15,17 @@ from spirob_olr.config import bounds_from_cfg
 from spirob_olr.learn import WarmStartConfig, train_warmstart
 from spirob_olr.learn.compare import compare_joint_vs_separate
 from spirob_olr.pipeline.experts import expert_dataset
+from spirob_olr.pipeline.warmstart import save_training_pairs, training_records
 from spirob_olr.strict import from_mapping
 from spirob_olr.tracking import tracking_uri
 
 
 def main() -> None:
     cfg = load_params()
-    experts = read_expert_records(cfg)
-    if cfg["model"]["successes_only"]:
-        experts = [r for r in experts if r["success"]]
-        if not experts:
-            raise SystemExit("train_warmstart: no expert is a verified success (model.successes_only is true)")
+    experts = training_records(read_expert_records(cfg), cfg["model"]["successes_only"])
+    if not experts:
+        raise SystemExit("train_warmstart: no expert to train on (none is a verified success and "
+                         "model.successes_only is true)")
     xi, p = expert_dataset(experts)
     bounds, config = bounds_from_cfg(cfg), from_mapping(WarmStartConfig, cfg["model"], "model")
     out = ROOT / "models" / "warmstart"
@@ -35,6 +37,7 @@ def main() -> None:
                                  mlflow_tracking_uri=tracking_uri(ROOT / cfg["tracking"]["store"]),
                                  mlflow_run_id=run.info.run_id)
         result.model.save(out)
+        save_training_pairs(out, experts)  # the nearest-expert starts need them: the directory is self-contained
         metrics = {k: v for k, v in result.metrics.items() if k != "train_time_s"}
         metrics["n_pairs_by_task"] = {"grasp": int(np.sum(xi[:, 2] < 0.5)), "throw": int(np.sum(xi[:, 2] >= 0.5))}
         if len(xi) >= 2:

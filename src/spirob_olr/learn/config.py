@@ -7,9 +7,12 @@ from collections.abc import Iterable
 from dataclasses import dataclass
 from numbers import Real
 
-__all__ = ["WarmStartConfig", "ACTIVATIONS"]
+__all__ = ["WarmStartConfig", "ACTIVATIONS", "START_KINDS"]
 
 ACTIVATIONS = ("silu", "relu", "tanh")
+START_KINDS = ("mlp", "nearest", "nearest_mirror", "neutral")
+"""Warm starts of the refinement (``spirob_olr.pipeline.warmstart``): the MLP prediction, the nearest
+training expert, the nearest of the experts and their mirror images, the neutral p."""
 _MAX_SEED = 2**32 - 1  # numpy's and Lightning's seed range
 
 
@@ -36,6 +39,8 @@ class WarmStartConfig:
     successes_only: train on the experts whose kept solution is a verified
         success (a failed expert's p teaches a command that does not solve
         its condition); False trains on every expert, as the paper's D.
+    start: the warm start the refinement stages use, one of ``START_KINDS``
+        (not a training setting: the model directory serves every kind).
     Errors name the field as ``model.<field>``, its key in params.yaml.
     """
 
@@ -49,8 +54,11 @@ class WarmStartConfig:
     seed: int = 0
     mirror_augment: bool = True
     successes_only: bool = True
+    start: str = "mlp"
 
     def __post_init__(self) -> None:
+        if self.start not in START_KINDS:
+            raise ValueError(f"model.start must be one of {START_KINDS}, got {self.start!r}")
         for name in ("mirror_augment", "successes_only"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"model.{name} must be true or false, got {getattr(self, name)!r}")

@@ -11,14 +11,20 @@ std is below ``STD_FLOOR`` (e.g. tau and the throw entries of a grasp-only
 set) carry no information there and are left out of the distance. Without
 standardization metres (positions ~0.1 m) and m/s or unit-vector entries
 (~1) would not be comparable. Ties go to the lowest training index.
+
+With ``mirror`` the candidates are the experts and their mirror images
+(x -> -x, u_L <-> u_R: ``mirror_xi``, ``mirror_params``; the robot and the
+task are mirror symmetric, so a mirrored expert solves the mirrored
+condition), the same augmentation the MLP trains with: twice the experts,
+and a throw expert to 135 deg serves a query to 45 deg.
 """
 
 from __future__ import annotations
 
 import numpy as np
 
-from ..actuation import PARAM_DIM
-from ..conditions import XI_DIM
+from ..actuation import PARAM_DIM, mirror_params
+from ..conditions import XI_DIM, mirror_xi
 from .data import STD_FLOOR
 
 __all__ = ["TAU_COLUMN", "nearest_indices", "nearest_expert"]
@@ -69,15 +75,20 @@ def nearest_indices(xi_train: np.ndarray, xi: np.ndarray, same_task: bool = True
     return np.argmin(dist2, axis=1)
 
 
-def nearest_expert(xi_train: np.ndarray, p_train: np.ndarray, xi: np.ndarray, same_task: bool = True) -> np.ndarray:
+def nearest_expert(xi_train: np.ndarray, p_train: np.ndarray, xi: np.ndarray, same_task: bool = True,
+                   mirror: bool = False) -> np.ndarray:
     """(n, 24) raw p: the expert ``p_train`` (M, 24) of the training condition nearest to each query xi (n, 6).
 
     ``xi_train`` (M, 6) are the experts' conditions, row for row; see
     :func:`nearest_indices` for the distance and the task restriction.
+    ``mirror`` adds the mirror image of every expert to the candidates (2M;
+    the standardization is then fitted on all 2M conditions).
     """
     train = _training_conditions(xi_train)
     params = _as_matrix("p_train", p_train, PARAM_DIM)
     if len(params) != len(train):
         raise ValueError(f"p_train has {len(params)} rows but xi_train has {len(train)}: one expert per training "
                          f"condition")
+    if mirror:
+        train, params = np.concatenate([train, mirror_xi(train)]), np.concatenate([params, mirror_params(params)])
     return params[nearest_indices(train, xi, same_task)].copy()

@@ -1,0 +1,107 @@
+"""The warm start as a library: model directory round trip, nearest-expert proposals, and a physical check."""
+
+import json
+from pathlib import Path
+
+import numpy as np
+import pytest
+
+from spirob_olr.actuation import DEFAULT_BOUNDS, mirror_params, neutral_p
+from spirob_olr.cli import load_config
+from spirob_olr.conditions import TaskCondition, mirror_xi
+from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.learn import START_KINDS, WarmStartConfig, train_warmstart
+from spirob_olr.pipeline.warmstart import (PAIRS_FILE, load_warm_start, read_expert_records, save_training_pairs,
+                                           training_records)
+from spirob_olr.sim import RolloutEngine
+from spirob_olr.verdict import judge_kept
+
+ROOT = Path(__file__).resolve().parents[1]
+
+
+def synthetic_records(m: int, seed: int = 0) -> list[dict]:
+    """m grasp 'expert records' at random positions with random p inside the box."""
+    rng = np.random.default_rng(seed)
+    out = []
+    for i in range(m):
+        xi = [rng.uniform(-0.2, 0.2), rng.uniform(0.0, 0.4), 0.0, 0.0, 0.0, 0.0]
+        p = DEFAULT_BOUNDS.lower + rng.uniform(size=24) * (DEFAULT_BOUNDS.upper - DEFAULT_BOUNDS.lower)
+        out.append({"condition_id": f"c{i}", "xi": xi, "p": p.tolist(), "success": bool(i % 2)})
+    return out
+
+
+@pytest.fixture(scope="module")
+def model_dir(tmp_path_factory):
+    records = synthetic_records(8)
+    xi, p = np.array([r["xi"] for r in records]), np.array([r["p"] for r in records])
+    config = WarmStartConfig(max_epochs=5, mirror_augment=False)
+    work = tmp_path_factory.mktemp("ws")
+    model = train_warmstart(xi, p, DEFAULT_BOUNDS, config, work / "lightning").model
+    model.save(work / "model")
+    save_training_pairs(work / "model", records)
+    return work / "model", model, records
+
+
+def test_round_trip_of_the_model_directory(model_dir):
+    directory, model, records = model_dir
+    ws = load_warm_start(directory)
+    xi = np.array([r["xi"] for r in records])
+    np.testing.assert_array_equal(ws.xi_train, xi)
+    np.testing.assert_array_equal(ws.p_train, np.array([r["p"] for r in records]))
+    np.testing.assert_allclose(ws.propose(xi, "mlp"), model.predict(xi), rtol=0, atol=1e-12)
+    assert json.loads((directory / PAIRS_FILE).read_text())["condition_id"] == [r["condition_id"] for r in records]
+
+
+def test_every_kind_gives_one_start_per_condition_inside_the_box(model_dir):
+    ws = load_warm_start(model_dir[0])
+    conditions = [TaskCondition.grasp(0.05, 0.2), TaskCondition.grasp(-0.1, 0.1)]
+    for kind in START_KINDS:
+        p = ws.propose(conditions, kind)
+        assert p.shape == (2, 24)
+        assert np.all(p >= DEFAULT_BOUNDS.lower) and np.all(p <= DEFAULT_BOUNDS.upper)
+    np.testing.assert_array_equal(ws.propose(conditions, "neutral"), np.tile(neutral_p(), (2, 1)))
+    with pytest.raises(ValueError, match="unknown warm start"):
+        ws.propose(conditions, "mean")
+
+
+def test_nearest_returns_the_training_p_and_the_mirror_its_mirror_image(model_dir):
+    records = model_dir[2]
+    ws = load_warm_start(model_dir[0])
+    xi, p = np.array([r["xi"] for r in records]), np.array([r["p"] for r in records])
+    np.testing.assert_array_equal(ws.propose(xi, "nearest"), p)
+    np.testing.assert_array_equal(ws.propose(xi, "nearest_mirror"), p)
+    np.testing.assert_array_equal(ws.propose(mirror_xi(xi), "nearest_mirror"), mirror_params(p))
+    assert not np.array_equal(ws.propose(mirror_xi(xi), "nearest"), mirror_params(p))
+
+
+def test_records_handed_in_replace_the_directory_pairs_and_no_pairs_is_a_clear_error(model_dir, tmp_path):
+    directory, model, records = model_dir
+    kept = training_records(records, successes_only=True)
+    assert [r["condition_id"] for r in kept] == [f"c{i}" for i in range(1, 8, 2)]
+    ws = load_warm_start(directory, records=kept)
+    np.testing.assert_array_equal(ws.propose(np.array(kept[0]["xi"]), "nearest")[0], kept[0]["p"])
+    no_pairs = tmp_path / "bare"
+    model.save(no_pairs)
+    with pytest.raises(ValueError, match=PAIRS_FILE):
+        load_warm_start(no_pairs).propose(np.array(kept[0]["xi"]), "nearest")
+    with pytest.raises(FileNotFoundError, match="train_warmstart"):
+        load_warm_start(tmp_path / "missing")
+
+
+def test_the_proposed_start_of_a_solved_training_condition_passes_the_verdict():
+    """Physical: the committed grasp experts; the nearest-expert start of a training condition whose expert
+    is a verified success is that success again, and its mirror image solves the mirrored condition."""
+    cfg = load_config([], str(ROOT / "conf"))
+    records = read_expert_records(ROOT / "data" / "conditions", ROOT / "data" / "experts", ["grasp"])
+    solved = [r for r in records if r["success"]]
+    assert solved, "no committed grasp expert is a verified success"
+    ws = load_warm_start(records=training_records(records, successes_only=True))
+    cond = TaskCondition.from_dict(solved[0]["condition"])
+    engine = RolloutEngine(scene_from_cfg(cfg), nthread=2)
+    p = ws.propose([cond], "nearest")[0]
+    np.testing.assert_array_equal(p, solved[0]["p"])
+    assert judge_kept(problem_from_cfg(cfg, engine, cond), p).success
+    mirrored = TaskCondition.from_xi(mirror_xi(cond.xi))
+    p_mirror = ws.propose([mirrored], "nearest_mirror")[0]
+    np.testing.assert_allclose(p_mirror, mirror_params(p))
+    assert judge_kept(problem_from_cfg(cfg, engine, mirrored), p_mirror).success
