@@ -23,6 +23,8 @@ from spirob_olr.pipeline.stopping import StopRequested
 
 ROOT = Path(__file__).resolve().parents[1]
 GRASPS = [(-0.04, 0.40), (-0.12, 0.15), (0.05, 0.30), (0.10, 0.20), (-0.08, 0.25), (0.02, 0.35)]
+pytestmark = pytest.mark.slow  # stages started and stopped in a copy of the repository: 9-67 s each
+
 STOP_WITHIN_S = 30.0  # signal -> process tree gone: 1-3 s on an idle 2-core machine, up to ~10 s under load
 
 
@@ -127,13 +129,14 @@ def _stop_and_check(repo: Path, proc: subprocess.Popen, target: psutil.Process, 
     return proc.returncode, _stderr(proc)
 
 
-def _start(repo: Path, cmd: list[str]) -> subprocess.Popen:
-    """``cmd`` in ``repo``, stderr to a file (a pipe nobody reads could block the process)."""
+def _start(repo: Path, cmd: list[str], **env) -> subprocess.Popen:
+    """``cmd`` in ``repo`` (``env`` added to its environment), stderr to a file (a pipe nobody reads could
+    block the process)."""
     log = repo / f"stderr-{time.monotonic_ns()}.txt"
     with open(log, "w") as f:
         # SIGINT at its default, as in a terminal: a test run in the background (`nohup ... &`) inherits it
         # ignored, and a stage keeps an ignored SIGINT ignored (pipeline/stopping.py)
-        proc = subprocess.Popen(cmd, cwd=repo, env=_env(), stdout=subprocess.DEVNULL, stderr=f, text=True,
+        proc = subprocess.Popen(cmd, cwd=repo, env={**_env(), **env}, stdout=subprocess.DEVNULL, stderr=f, text=True,
                                 preexec_fn=lambda: signal.signal(signal.SIGINT, signal.SIG_DFL))
     proc.log = log
     return proc
@@ -168,8 +171,10 @@ def test_sigint_to_a_stage_stops_it_too(repo):
 
 
 def test_sigterm_to_dvc_repro_stops_the_stage_it_runs(repo):
+    """DVC runs the stage with ``$SHELL -c``; with /bin/sh (dash, CI's shell: SHELL unset) the shell stays
+    in between as the stage's parent, the harder case (bash execs the command)."""
     before = len(_runs(repo, "generate_experts@grasp"))
-    proc = _start(repo, ["dvc", "repro", "--single-item", "generate_experts@grasp"])
+    proc = _start(repo, ["dvc", "repro", "--single-item", "generate_experts@grasp"], SHELL="/bin/sh")
     try:
         _wait(lambda: len(_runs(repo, "generate_experts@grasp")) > before, 120, "MLflow run", proc)
         _wait(lambda: (s := _stage(psutil.Process(proc.pid))) and _workers(s), 60, "stage with loky workers", proc)
@@ -177,6 +182,16 @@ def test_sigterm_to_dvc_repro_stops_the_stage_it_runs(repo):
     finally:
         proc.kill()
     assert rc != 0
+
+
+def test_the_launcher_is_the_first_ancestor_that_is_not_a_command_shell():
+    code = "from spirob_olr.pipeline.stopping import launcher; print(launcher().pid)"
+    for shell in ("/bin/sh", "bash"):  # two commands, so that neither shell execs the first
+        out = subprocess.run([shell, "-c", f"{sys.executable} -c '{code}'; true"], capture_output=True, text=True,
+                             check=True).stdout
+        assert int(out) == os.getpid(), shell
+    direct = subprocess.run([sys.executable, "-c", code], capture_output=True, text=True, check=True).stdout
+    assert int(direct) == os.getpid()
 
 
 @pytest.mark.parametrize("armed", [True, False])

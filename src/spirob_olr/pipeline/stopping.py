@@ -3,7 +3,9 @@
 :func:`arm_clean_stop` (called once per stage process, see ``stages/common.py``)
 
 - asks Linux to send this process SIGTERM when its parent dies (``prctl(PR_SET_PDEATHSIG)``), so a
-  stage dies with the ``dvc repro`` that started it (DVC does not forward SIGTERM to its stage);
+  stage dies with the ``dvc repro`` that started it (DVC does not forward SIGTERM to its stage). DVC runs
+  the stage through ``$SHELL -c`` (``/bin/sh`` where SHELL is unset, as in CI): bash execs the command, but
+  dash stays in between as the parent, so a thread also watches the first ancestor that is not a shell;
 - on SIGTERM or SIGINT terminates the worker processes at once, then raises :class:`StopRequested` (a
   ``SystemExit`` with code 143 or 130, no traceback) in the main thread, so ``finally`` blocks and context
   managers run: joblib gives up on its dead workers, dask's cluster context closes, and the MLflow run ends
@@ -23,13 +25,17 @@ import os
 import signal
 import sys
 import threading
+import time
 
 import psutil
 
-__all__ = ["StopRequested", "die_with_parent", "terminate_descendants", "arm_clean_stop", "STOP_SIGNALS"]
+__all__ = ["StopRequested", "die_with_parent", "launcher", "terminate_descendants", "arm_clean_stop",
+           "STOP_SIGNALS"]
 
 PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT)
+SHELLS = frozenset({"sh", "dash", "bash", "zsh", "fish"})
+WATCH_PERIOD_S = 0.5
 
 
 class StopRequested(SystemExit):
@@ -54,6 +60,29 @@ def die_with_parent(signum: int = signal.SIGTERM) -> bool:
         errno = ctypes.get_errno()
         raise OSError(errno, f"prctl(PR_SET_PDEATHSIG) failed: {os.strerror(errno)}")
     return True
+
+
+def _is_command_shell(process: psutil.Process) -> bool:
+    """A non-interactive shell running one command line (``sh -c '...'``), as DVC starts a stage."""
+    try:
+        return process.name() in SHELLS and "-c" in process.cmdline()[1:]
+    except psutil.Error:
+        return False
+
+
+def launcher(process: psutil.Process | None = None) -> psutil.Process | None:
+    """The first ancestor of ``process`` (default: this one) that is not a ``sh -c`` wrapper: the program
+    that launched it through one (e.g. ``dvc repro``), or its parent when there is none in between."""
+    ancestor = (process or psutil.Process()).parent()
+    while ancestor is not None and _is_command_shell(ancestor):
+        ancestor = ancestor.parent()
+    return ancestor
+
+
+def _stop_when_gone(ancestor: psutil.Process) -> None:
+    while ancestor.is_running():  # is_running compares the start time too, so a reused pid does not fool it
+        time.sleep(WATCH_PERIOD_S)
+    os.kill(os.getpid(), signal.SIGTERM)
 
 
 def _is_resource_tracker(process: psutil.Process) -> bool:
@@ -105,7 +134,8 @@ def _reap_after_stop() -> None:
 
 def arm_clean_stop(with_parent: bool = True) -> None:
     """Install the stop handler for SIGTERM and SIGINT (main thread only) and, with ``with_parent``,
-    :func:`die_with_parent`. SIGINT stays ignored where it was ignored at start (``nohup cmd &``)."""
+    :func:`die_with_parent` plus a watch on the :func:`launcher` when a ``sh -c`` stands between them.
+    SIGINT stays ignored where it was ignored at start (``nohup cmd &``)."""
     if threading.current_thread() is not threading.main_thread():
         raise RuntimeError("arm_clean_stop must be called from the main thread (signal handlers live there)")
     for signum in STOP_SIGNALS:
@@ -115,3 +145,6 @@ def arm_clean_stop(with_parent: bool = True) -> None:
     atexit.register(_reap_after_stop)
     if with_parent:
         die_with_parent(signal.SIGTERM)
+        ancestor = launcher()
+        if ancestor is not None and ancestor.pid != os.getppid():  # PDEATHSIG sees only the shell in between
+            threading.Thread(target=_stop_when_gone, args=(ancestor,), daemon=True, name="stop-with-launcher").start()
