@@ -82,3 +82,24 @@ def test_a_long_search_logs_its_rollouts_off_a_terminal(monkeypatch, capsys):
     lines = [ln for ln in capsys.readouterr().err.splitlines() if ln.startswith("sphere")]
     assert lines and lines[-1].startswith("sphere (rollouts): 8/8 done, 4 successes")
     assert lines[0].startswith("sphere (rollouts): 4/8 done, 2 successes") and "left" in lines[0]
+
+
+def _condition_job(condition_id: str, ok: bool) -> dict:
+    return {"condition_id": condition_id, "success": ok}
+
+
+def test_a_stage_logs_one_line_per_finished_condition_off_a_terminal(monkeypatch, capsys, tmp_path):
+    from spirob_olr.pipeline.parallel import run_conditions
+
+    monkeypatch.delenv("SPIROB_OLR_QUIET", raising=False)
+    items = [(f"c{i}", {"condition_id": f"c{i}", "ok": i % 2 == 0}) for i in range(3)]
+    serial = {"backend": "sequential", "n_jobs": 1}
+    run_conditions(_condition_job, items, tmp_path, serial, desc="experts grasp")
+    lines = capsys.readouterr().err.strip().splitlines()
+    assert [line.split(",")[0] for line in lines] == [f"experts grasp: {k}/3 done" for k in (1, 2, 3)]
+    assert " 2 successes" in lines[-1] and "left" in lines[1]
+    run_conditions(_condition_job, items[:2] + [("c3", {"condition_id": "c3", "ok": True})], tmp_path, serial,
+                   desc="experts grasp")
+    reused, ran = capsys.readouterr().err.strip().splitlines()
+    assert reused == "experts grasp: 2/3 records reused, 1 to run"
+    assert ran.startswith("experts grasp: 1/1 done, 1 success, ")

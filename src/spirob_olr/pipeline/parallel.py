@@ -38,6 +38,7 @@ from joblib import Parallel, delayed, parallel_config
 from tqdm.auto import tqdm
 
 from ..optim.base import progress_enabled
+from ..progress import ProgressLog
 
 __all__ = ["fingerprint", "jsonable", "run_conditions", "write_json_atomic", "read_records", "read_record",
            "record_checksum", "RecordError", "joblib_backend", "cached_engine", "source_fingerprint"]
@@ -235,6 +236,11 @@ def run_conditions(
             done[cid] = record
     todo = [(cid, {**kwargs, **options}) for cid, kwargs in items if cid not in done]
     bar = tqdm(total=len(items), initial=len(done), desc=desc, disable=not progress_enabled())
+    # without a terminal (nohup, CI, a log file) one line per finished condition instead of the bar
+    progress = ProgressLog(total=len(todo), desc=desc, every_unit=True)
+    if done and progress.enabled:
+        print(f"{desc}: {len(done)}/{len(items)} records reused, {len(todo)} to run", file=progress.stream,
+              flush=True)
     if todo:
         with joblib_backend(parallel) as n_jobs:
             tasks = (delayed(_run_and_save)(job, kwargs, str(out_dir / f"{cid}.json"), keys[cid])
@@ -246,6 +252,7 @@ def run_conditions(
                 if on_record is not None:
                     on_record(record)
                 bar.update(1)
+                progress.update(success=bool(record.get("success")))
     bar.close()
     return [done[cid] for cid, _ in items]
 
