@@ -1,0 +1,207 @@
+"""Does the learn step earn its place? Refinement from each warm start on the same conditions, seeds and budget.
+
+Starts (``--starts``): ``neutral`` (no warm start), ``random`` (a seeded uniform
+point of the search box, the no-NN ablation's start), ``mlp`` (the paper's
+f_theta, the trained model in ``models/warmstart``), ``nearest`` (the kept p of
+the nearest training expert) and ``nearest_mirror`` (the nearest of the experts
+and their mirror images: the task is mirror symmetric in x, so the mirrored
+expert solves the mirrored condition, and an expert of one mode is never
+averaged with another as an MLP regression does). Every start refines with
+CMA-ES (``optimizer``) on the first ``--n-grasp`` grasp and ``--n-throw`` test
+conditions of every throw setting (``profile.settings``; the committed
+``data/conditions``), with the refinement seeds of ``refine_eval`` and one
+budget per task, stopping at the first verified success.
+
+Per setting and start: direct success (the start executed without refinement,
+judged by ``verdict.judge_kept``), refined success, median and 90th-percentile
+rollouts to success (the start is rollout 1), the mean rollouts with a failure
+counted at the budget, and wall time per condition. Then the expert-count
+curve on the first ``--curve-n-test`` grasp test conditions: the grasp experts
+(verified successes, ``model.successes_only``) cut to nested seeded subsets of
+``--curve-sizes`` experts (every throw expert kept), the MLP retrained on each
+subset (``model`` config) and the nearest experts taken from it.
+
+    python benchmarks/warmstart.py [--n-grasp 10] [--n-throw 3] [--grasp-budget 300] [--throw-budget 300]
+        [--curve-sizes 3 6 11 22] [--curve-n-test 6] [--curve-starts mlp nearest]
+        [--starts neutral random mlp nearest nearest_mirror] [overrides...]
+
+The default size is sized for at most 30 minutes on 2 cores; the pipeline's
+sizes are ``--n-grasp 30 --n-throw 8 --grasp-budget 1000 --throw-budget 1500``.
+
+Overrides are Hydra-style config values, e.g. optimizer.sigma0=0.1. Writes
+reports/benchmarks/warmstart.{md,json}.
+"""
+
+from __future__ import annotations
+
+import argparse
+import tempfile
+import time
+from pathlib import Path
+
+import numpy as np
+
+from report_io import ROOT, write_benchmark_report
+from spirob_olr.cli import load_config
+from spirob_olr.config import bounds_from_cfg, problem_from_cfg, scene_from_cfg
+from spirob_olr.learn import WarmStartConfig, train_warmstart
+from spirob_olr.pipeline.comparisons import random_starts
+from spirob_olr.pipeline.experts import expert_dataset
+from spirob_olr.pipeline.jobs import refine_job
+from spirob_olr.pipeline.parallel import cached_engine
+from spirob_olr.pipeline.refine import refine_seed
+from spirob_olr.pipeline.settings import setting_of
+from spirob_olr.pipeline.warmstart import (WarmStart, load_warm_start, read_conditions, read_expert_records,
+                                           training_records)
+from spirob_olr.strict import from_mapping
+from spirob_olr.verdict import judge_kept
+
+STARTS = ("neutral", "random", "mlp", "nearest", "nearest_mirror")
+
+
+def starts_for(ws: WarmStart, cfg: dict, setting: str, conditions: list, kind: str) -> np.ndarray:
+    """(n, 24) start p of ``kind`` for ``conditions`` of ``setting``."""
+    return random_starts(cfg, setting, conditions) if kind == "random" else ws.propose(conditions, kind)
+
+
+def run_start(cfg: dict, setting: str, conditions: list, starts: np.ndarray, budget: int) -> list[dict]:
+    """Refine every condition from its start; each record gains ``direct`` (the start's verdict)."""
+    engine = cached_engine(scene_from_cfg(cfg), int(cfg["parallel"]["nthread"]))
+    out = []
+    for cond, x0 in zip(conditions, starts):
+        direct = judge_kept(problem_from_cfg(cfg, engine, cond), x0).success
+        rec = refine_job(cfg, cond.to_dict(), budget, refine_seed(cfg, setting, cond.condition_id), True,
+                         x0=x0.tolist())
+        if rec["start_success"] != direct:
+            raise RuntimeError(f"{cond.condition_id}: the refinement's start verdict disagrees with judge_kept")
+        out.append({**rec, "direct": direct})
+    return out
+
+
+def summarize(records: list[dict], budget: int) -> dict:
+    """Direct / refined success, rollouts to success (median, p90; mean with failures at the budget), walls."""
+    n = len(records)
+    wins = np.array([r["evals_to_success"] for r in records if r["success"]], dtype=float)
+    cost = np.array([r["evals_to_success"] if r["success"] else budget for r in records], dtype=float)
+    direct = sum(r["direct"] for r in records)
+    walls = np.array([r["wall_time_s"] for r in records])
+    return {"direct_success": f"{direct}/{n}", "direct_rate": direct / n,
+            "refined_success": f"{len(wins)}/{n}", "refined_rate": len(wins) / n,
+            "median_rollouts": float(np.median(wins)) if len(wins) else float("nan"),
+            "p90_rollouts": float(np.percentile(wins, 90)) if len(wins) else float("nan"),
+            "mean_rollouts_fail_at_budget": float(cost.mean()),
+            "median_wall_s": float(np.median(walls)), "total_wall_s": float(walls.sum())}
+
+
+def curve_warm_start(cfg: dict, records: list[dict], size: int, seed: int, work: Path) -> WarmStart:
+    """The MLP retrained on, and the nearest experts of, ``size`` seeded grasp experts plus every throw expert."""
+    grasp = [r for r in records if r["xi"][2] < 0.5]
+    keep = {grasp[i]["condition_id"] for i in np.random.default_rng(seed).permutation(len(grasp))[:size]}
+    subset = [r for r in records if r["xi"][2] >= 0.5 or r["condition_id"] in keep]
+    xi, p = expert_dataset(subset)
+    config = from_mapping(WarmStartConfig, cfg["model"], "model")
+    model = train_warmstart(xi, p, bounds_from_cfg(cfg), config, work / f"lightning{size}").model
+    return WarmStart(model, xi, p)
+
+
+def main() -> None:
+    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
+    parser.add_argument("--n-grasp", type=int, default=10, help="grasp test conditions (the first ones)")
+    parser.add_argument("--n-throw", type=int, default=3, help="test conditions per throw setting")
+    parser.add_argument("--grasp-budget", type=int, default=300)
+    parser.add_argument("--throw-budget", type=int, default=300)
+    parser.add_argument("--starts", nargs="+", default=list(STARTS), choices=STARTS)
+    parser.add_argument("--curve-sizes", type=int, nargs="*", default=[3, 6, 11, 22],
+                        help="grasp expert counts of the expert-count curve (none: no curve)")
+    parser.add_argument("--curve-n-test", type=int, default=6, help="grasp test conditions of the curve")
+    parser.add_argument("--curve-starts", nargs="+", default=["mlp", "nearest"],
+                        choices=STARTS[2:])
+    parser.add_argument("--subset-seed", type=int, default=0)
+    args, overrides = parser.parse_known_args()
+    cfg = load_config(overrides)
+    settings = list(cfg["profile"]["settings"])
+    records = training_records(read_expert_records(ROOT / "data" / "conditions", ROOT / "data" / "experts",
+                                                   settings), cfg["model"]["successes_only"])
+    ws = load_warm_start(ROOT / "models" / "warmstart", records=records)
+    budgets = {"grasp": args.grasp_budget, "throw": args.throw_budget}
+    rows, began = [], time.perf_counter()
+    for setting in settings:
+        task = setting_of(cfg, setting)["task"]
+        count = args.n_grasp if task == "grasp" else args.n_throw
+        conditions = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")[:count]
+        for kind in args.starts:
+            recs = run_start(cfg, setting, conditions, starts_for(ws, cfg, setting, conditions, kind),
+                             budgets[task])
+            rows.append({"setting": setting, "start": kind, "experts": len(ws.xi_train),
+                         **summarize(recs, budgets[task])})
+            print_row(rows[-1])
+    curve = []
+    with tempfile.TemporaryDirectory() as tmp:
+        conditions = read_conditions(ROOT / "data" / "conditions" / "grasp" / "test.json")[:args.curve_n_test]
+        for size in args.curve_sizes:
+            sub = curve_warm_start(cfg, records, size, args.subset_seed, Path(tmp))
+            for kind in args.curve_starts:
+                recs = run_start(cfg, "grasp", conditions, sub.propose(conditions, kind), args.grasp_budget)
+                curve.append({"setting": "grasp (curve)", "start": kind, "experts": len(sub.xi_train),
+                              "grasp_experts": size, **summarize(recs, args.grasp_budget)})
+                print_row(curve[-1])
+    total = time.perf_counter() - began
+    verdicts = targets(rows)
+    print(f"\ntotal wall time {total / 60:.1f} min")
+    for line in verdicts:
+        print(line)
+    grasp_count = sum(r["xi"][2] < 0.5 for r in records)
+    intro = (f"CMA-ES from each start, stop at the first verified success; the first {args.n_grasp} grasp and "
+             f"{args.n_throw} test conditions per throw setting (data/conditions), refine_eval's seeds, budgets "
+             f"grasp {args.grasp_budget}, throw {args.throw_budget} rollouts (the start is rollout 1). "
+             f"{len(records)} training experts ({grasp_count} grasp; verified successes: model.successes_only = "
+             f"{cfg['model']['successes_only']}). Direct: the start executed alone, judged by verdict.judge_kept. "
+             f"Median / p90 rollouts: over the successes; mean rollouts counts a failure at the budget. Curve rows "
+             f"(`grasp (curve)`): the first {args.curve_n_test} grasp test conditions, the MLP retrained and the "
+             f"nearest experts taken on `grasp_experts` seeded grasp experts (seed {args.subset_seed}) plus every "
+             f"throw expert. Total wall time {total / 60:.1f} min on this machine.\n\nTargets:\n\n"
+             + "\n".join(f"- {v}" for v in verdicts))
+    write_benchmark_report("warmstart", cfg, [*format_args(args), *overrides], intro, rows + curve)
+
+
+def print_row(r: dict) -> None:
+    print(f"{r['setting']:14s} {r['start']:15s} experts={r['experts']:3d} direct={r['direct_success']:>6s} "
+          f"refined={r['refined_success']:>6s} median={r['median_rollouts']:6.0f} p90={r['p90_rollouts']:6.0f} "
+          f"mean(fail=budget)={r['mean_rollouts_fail_at_budget']:6.0f} wall/cond={r['median_wall_s']:5.1f} s",
+          flush=True)
+
+
+def targets(rows: list[dict]) -> list[str]:
+    """The issue's targets, judged on the rows, for every start that has a neutral and an mlp row to compare."""
+    by = {(r["setting"], r["start"]): r for r in rows}
+    out = []
+    for (setting, start), r in by.items():
+        neutral, random_, mlp = by.get((setting, "neutral")), by.get((setting, "random")), by.get((setting, "mlp"))
+        if start in ("neutral", "random") or neutral is None:
+            continue
+        ratio = r["median_rollouts"] / neutral["median_rollouts"]
+        floor = 0.7 if setting == "grasp" else 0.3
+        line = (f"{setting} / {start}: median rollouts {r['median_rollouts']:.0f} vs neutral "
+                f"{neutral['median_rollouts']:.0f} (x{ratio:.2f}; target <= 0.7: {'met' if ratio <= 0.7 else 'not met'})"
+                f"; refined {r['refined_success']} vs neutral {neutral['refined_success']} (target >=: "
+                f"{'met' if r['refined_rate'] >= neutral['refined_rate'] else 'not met'}); direct "
+                f"{r['direct_success']} (target >= {floor:.0%}: {'met' if r['direct_rate'] >= floor else 'not met'})")
+        if start == "mlp" and random_ is not None:
+            line += (f"; vs random: refined {r['refined_success']} vs {random_['refined_success']}, mean rollouts "
+                     f"{r['mean_rollouts_fail_at_budget']:.0f} vs {random_['mean_rollouts_fail_at_budget']:.0f}")
+        elif mlp is not None:
+            line += f"; vs mlp median {mlp['median_rollouts']:.0f}, refined {mlp['refined_success']}"
+        out.append(line)
+    return out
+
+
+def format_args(args: argparse.Namespace) -> list[str]:
+    """The size options as a command line (for the report's command)."""
+    return [f"--n-grasp {args.n_grasp}", f"--n-throw {args.n_throw}", f"--grasp-budget {args.grasp_budget}",
+            f"--throw-budget {args.throw_budget}", "--starts " + " ".join(args.starts),
+            "--curve-sizes " + " ".join(map(str, args.curve_sizes)), f"--curve-n-test {args.curve_n_test}",
+            "--curve-starts " + " ".join(args.curve_starts), f"--subset-seed {args.subset_seed}"]
+
+
+if __name__ == "__main__":
+    main()
