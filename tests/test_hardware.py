@@ -151,7 +151,8 @@ def test_bad_hardware_settings_are_named(bad, match):
 # ---------------------------------------------------------------- re-verification (physics)
 
 def _problem(engine, condition):
-    return Problem(engine=engine, condition=condition, bounds=DEFAULT_BOUNDS, horizon_s=T, verify_timestep_divisor=2)
+    return Problem(engine=engine, condition=condition, bounds=DEFAULT_BOUNDS, horizon_s=T,
+                   verify_timestep_divisor=2, motor=None)
 
 
 def test_a_slow_curl_still_grasps_after_rescaling(engine):
@@ -174,7 +175,8 @@ def test_rescaling_a_strike_slows_the_release_and_is_flagged(engine):
     fast = export_profile(strike, horizon, STROKE, ExportSpec(max_rate_mm_s=1e6))
     slow = export_profile(strike, horizon, STROKE, SPEC)
     assert fast.factor == 1.0 and slow.factor == pytest.approx(960.0 / 80.0, rel=1e-3)
-    problem = Problem(engine=engine, condition=cond, bounds=DEFAULT_BOUNDS, horizon_s=horizon)
+    problem = Problem(engine=engine, condition=cond, bounds=DEFAULT_BOUNDS, horizon_s=horizon,
+                      motor=None, verify_timestep_divisor=1)
     before = reverify(problem, fast.times_s, fast.displacement_mm, STROKE)
     after = reverify(problem, slow.times_s, slow.displacement_mm, STROKE)
     assert before["release_speed_mps"] > 1.0 and before["success"]

@@ -68,7 +68,8 @@ def test_the_rollout_runs_what_the_motors_execute_and_the_export_needs_no_stretc
     """The problem's commands are the motors'; their export has factor 1, and the twin's replay of the
     file (lead-in, hold, rate-limited motors) ends where the optimizer's rollout ended."""
     cond = TaskCondition.throw(0.10, 0.20, 90.0, 0.24)
-    problem = Problem(engine=engine, condition=cond, bounds=DEFAULT_BOUNDS, horizon_s=T, motor=MOTOR)
+    problem = Problem(engine=engine, condition=cond, bounds=DEFAULT_BOUNDS, horizon_s=T,
+                      motor=MOTOR, verify_timestep_divisor=1)
     p = random_p(4, seed=3)
     cmds = problem.commands(p)
     assert np.abs(np.diff(cmds, axis=1)).max() / engine.timestep * 320.0 <= 80.0 * (1 + 1e-9)

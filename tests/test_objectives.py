@@ -1,3 +1,4 @@
+import dataclasses
 import math
 import warnings
 
@@ -29,6 +30,8 @@ PENALTY = ObjectiveWeights().failure_penalty
 
 NSTEP = 201
 W = ObjectiveWeights()
+PAPER = ObjectiveWeights(speed_hinge=False, direction_angle=False)  # the paper's A_vel and A_dir
+HINGE = ObjectiveWeights(speed_hinge=True, direction_angle=False)  # the hinged A_vel, the paper's A_dir
 
 
 def circle(centre, radius, theta0, turns, nstep=NSTEP):
@@ -201,7 +204,7 @@ def throw_scene():
 
 def test_j_throw_hand_value_and_failures():
     tip, body, obj, vel, contact, diverged = throw_scene()
-    cost = j_throw(tip, body, obj, vel, contact, d_des=[0.0, 1.0], v_min=2.5, diverged=diverged)
+    cost = j_throw(tip, body, obj, vel, contact, d_des=[0.0, 1.0], v_min=2.5, diverged=diverged, weights=PAPER)
     # J_enc(t^- = 120): sweep pi * 120/200, gap 0.05; aligned 3 m/s vs v_min 2.5
     expected = -np.pi * 0.6 + 20 * 0.05 + 50 * (1 - 3 / (3 + 1e-3)) + 150 * (2.5 - 3.0)
     assert cost[0] == pytest.approx(expected, abs=1e-9)
@@ -216,10 +219,10 @@ def test_speed_hinge_charges_only_a_shortfall():
     np.testing.assert_allclose(a_vel(v, 1.5, hinge=True), [1.0, 0.0, 0.0], atol=1e-15)
     # in J_throw: the same rollout released 3 m/s over v_min = 2.5 earns no speed bonus with the hinge
     tip, body, obj, vel, contact, diverged = throw_scene()
-    paper = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged)
-    hinged = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, ObjectiveWeights(speed_hinge=True))
+    paper = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, PAPER)
+    hinged = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, HINGE)
     assert hinged[0] == pytest.approx(paper[0] + 150 * 0.5, abs=1e-9)
-    slow = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 3.5, diverged, ObjectiveWeights(speed_hinge=True))
+    slow = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 3.5, diverged, HINGE)
     assert slow[0] == pytest.approx(hinged[0] + 150 * 0.5, abs=1e-9)  # a 0.5 m/s shortfall is charged
     np.testing.assert_array_equal(hinged[1:], [PENALTY, PENALTY])
 
@@ -231,9 +234,9 @@ def test_speed_margin_charges_up_to_the_raised_reference():
     np.testing.assert_allclose(a_vel(v, 1.5, hinge=True, margin=0.2), [0.3, 0.2, 0.0], atol=1e-12)
     np.testing.assert_allclose(a_vel(v, 1.5, margin=0.2) - a_vel(v, 1.5), 0.3, atol=1e-12)
     tip, body, obj, vel, contact, diverged = throw_scene()  # released at 3 m/s
-    w = ObjectiveWeights(speed_hinge=True, speed_margin=0.25)
+    w = ObjectiveWeights(speed_hinge=True, direction_angle=False, speed_margin=0.25)
     at_edge = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, w)  # reference 3.125 m/s
-    plain = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, ObjectiveWeights(speed_hinge=True))
+    plain = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, HINGE)
     assert at_edge[0] == pytest.approx(plain[0] + 150 * 0.125, abs=1e-9)
     with pytest.raises(ValueError, match="speed_margin"):
         ObjectiveWeights(speed_margin=-0.1)
@@ -264,7 +267,7 @@ def test_direction_angle_is_linear_near_zero_and_agrees_at_0_90_180():
     tip, body, obj, vel, contact, diverged = throw_scene()
     vel = vel.copy()
     vel[0, 121] = 3.0 * np.array([math.sin(math.radians(10)), math.cos(math.radians(10))])
-    w = ObjectiveWeights(speed_hinge=True)
+    w = HINGE
     paper_cost = j_throw(tip, body, obj, vel, contact, d, 2.5, diverged, w)
     angle_cost = j_throw(tip, body, obj, vel, contact, d, 2.5, diverged, ObjectiveWeights(speed_hinge=True,
                                                                                             direction_angle=True))
@@ -292,11 +295,11 @@ def test_hold_fraction_tells_a_carried_release_from_a_strike():
 
 def test_hold_term_charges_the_unheld_share_of_the_window():
     tip, body, obj, vel, contact, diverged = throw_scene()  # row 0: in contact for steps 40-120, release at 121
-    w = ObjectiveWeights(speed_hinge=True)
+    w = HINGE
     base = j_throw(tip, body, obj, vel, contact, [0.0, 1.0], 2.5, diverged, w)
     dt = 0.01
-    held = ObjectiveWeights(speed_hinge=True, w_hold=10.0, hold_window_s=0.4)   # 40 steps, all in contact
-    long = ObjectiveWeights(speed_hinge=True, w_hold=10.0, hold_window_s=1.62)  # 162 steps, 81 in contact
+    held = dataclasses.replace(HINGE, w_hold=10.0, hold_window_s=0.4)   # 40 steps, all in contact
+    long = dataclasses.replace(HINGE, w_hold=10.0, hold_window_s=1.62)  # 162 steps, 81 in contact
     def held_of(w):
         return hold_fraction(contact, hold_window_steps(w.hold_window_s, dt))
 
@@ -320,7 +323,7 @@ def test_trajectory_wrappers():
         times=np.linspace(0, 2, nstep), commands=np.full((nbatch, nstep, 2), 0.5), tip=tip, body=body,
         object_pos=obj, object_vel=vel, unit_contact=unit_contact, joint_angle=np.zeros((nbatch, nstep, 4)),
         tendon_force=np.zeros((nbatch, nstep, 2)), diverged=diverged, final_state=np.zeros((nbatch, 1)))
-    cost = throw_cost(traj, [0.0, 1.0], 2.5)
+    cost = throw_cost(traj, [0.0, 1.0], 2.5, PAPER)
     assert cost[0] == pytest.approx(-np.pi * 0.6 + 1.0 + 50 * (1 - 3 / 3.001) + 150 * (2.5 - 3.0), abs=1e-9)
     np.testing.assert_array_equal(cost[1:], [PENALTY, PENALTY])
     # grasp: half loop at T, item 2 diverged

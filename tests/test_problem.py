@@ -38,7 +38,7 @@ def uniform_params(box, n, seed):
 
 
 def test_grasp_problem_scores_a_curl_better_than_a_straight_body(engine):
-    problem = Problem(engine, TaskCondition.grasp(*PROBE_OBJECT), DEFAULT_BOUNDS)
+    problem = Problem(engine, TaskCondition.grasp(*PROBE_OBJECT), DEFAULT_BOUNDS, motor=None, verify_timestep_divisor=1)
     params = np.stack([neutral_p(), smooth_left_curl_p()])
     u = problem.commands(params)
     np.testing.assert_allclose(u, tendon_commands(params, problem.times, 3.5))
@@ -52,7 +52,8 @@ def test_grasp_problem_scores_a_curl_better_than_a_straight_body(engine):
 
 
 def test_throw_problem_without_contact_gets_the_penalty(engine):
-    problem = Problem(engine, TaskCondition.throw(0.15, 0.30, 90.0, 0.24), DEFAULT_BOUNDS)
+    problem = Problem(engine, TaskCondition.throw(0.15, 0.30, 90.0, 0.24), DEFAULT_BOUNDS,
+                      motor=None, verify_timestep_divisor=1)
     ev = problem.evaluate(neutral_p()[None])
     assert ev.cost[0] == problem.weights.failure_penalty
     assert not ev.success[0] and ev.release_index[0] == -1
@@ -64,7 +65,7 @@ def test_a_diverged_rollout_is_scored_as_a_failure(tmp_path, monkeypatch):
                           armature_tip_kgm2=0.0)
     bad = RolloutEngine(SceneSpec(design=design, sim=SimOptions(timestep_s=0.01, integrator="Euler")))
     for cond in [TaskCondition.grasp(*PROBE_OBJECT), TaskCondition.throw(*PROBE_OBJECT, 90.0, 0.2)]:
-        problem = Problem(bad, cond, DEFAULT_BOUNDS)
+        problem = Problem(bad, cond, DEFAULT_BOUNDS, motor=None, verify_timestep_divisor=1)
         ev = problem.evaluate(left_curl_p()[None])
         assert ev.diverged[0] and not ev.success[0]
         assert ev.cost[0] == problem.weights.failure_penalty
@@ -88,8 +89,10 @@ def test_every_refiner_runs_on_the_real_problem_within_budget(engine, method):
     import spirob_olr.optim as optim
 
     refine = getattr(optim, method)
-    problem = Problem(engine, TaskCondition.grasp(*PROBE_OBJECT), DEFAULT_BOUNDS)
-    res = refine(problem, neutral_p(), budget=34, seed=0)
+    problem = Problem(engine, TaskCondition.grasp(*PROBE_OBJECT), DEFAULT_BOUNDS, motor=None, verify_timestep_divisor=1)
+    # CMA-ES as before its defaults went to conf/: sigma0 0.15, one run
+    options = {"config": optim.CMAESConfig(0.15, 16, 0, 0.0, 1.0)} if method == "refine_cmaes" else {}
+    res = refine(problem, neutral_p(), budget=34, seed=0, **options)
     assert res.evaluations == 34 and np.isfinite(res.costs).all()
     assert res.costs[0] == pytest.approx(problem.evaluate(neutral_p()[None]).cost[0])
     assert res.best_cost <= res.costs[0]
@@ -106,9 +109,9 @@ def test_a_success_counts_only_if_it_also_passes_at_the_finer_timestep(engine):
     box = DEFAULT_BOUNDS
     params = np.vstack([smooth_left_curl_p(), left_curl_p(), neutral_p(),
                         box.lower + rng.uniform(size=(16, box.lower.size)) * (box.upper - box.lower)])
-    plain = Problem(engine, cond, box, grasp_spec=loose)
-    fine = Problem(engine.finer(4), cond, box, grasp_spec=loose)
-    verified = Problem(engine, cond, box, grasp_spec=loose, verify_timestep_divisor=4)
+    plain = Problem(engine, cond, box, grasp_spec=loose, motor=None, verify_timestep_divisor=1)
+    fine = Problem(engine.finer(4), cond, box, grasp_spec=loose, motor=None, verify_timestep_divisor=1)
+    verified = Problem(engine, cond, box, grasp_spec=loose, verify_timestep_divisor=4, motor=None)
     at_dt, fine_ev, ev = plain.evaluate(params), fine.evaluate(params), verified.evaluate(params)
     at_fine = fine_ev.success
     assert at_dt.success.any()  # the re-check is exercised
@@ -122,7 +125,7 @@ def test_a_success_counts_only_if_it_also_passes_at_the_finer_timestep(engine):
     np.testing.assert_array_equal(worst.cost, np.where(fragile, np.maximum(at_dt.cost, fine_ev.cost), at_dt.cost))
     assert engine.finer(4) is engine.finer(4) and engine.finer(1) is engine
     with pytest.raises(ValueError, match="verify_timestep_divisor"):
-        Problem(engine, cond, box, verify_timestep_divisor=0)
+        Problem(engine, cond, box, verify_timestep_divisor=0, motor=None)
 
 
 def test_min_hold_fraction_fails_released_throws_that_were_not_held(engine):
@@ -130,7 +133,8 @@ def test_min_hold_fraction_fails_released_throws_that_were_not_held(engine):
     cond = TaskCondition.throw(*PROBE_OBJECT, direction_deg=90.0, v_min_mps=0.0)
     box = DEFAULT_BOUNDS
     params = uniform_params(box, 16, seed=1)
-    loose = Problem(engine, cond, box, max_direction_error_deg=180.0)  # every release passes
+    loose = Problem(engine, cond, box, max_direction_error_deg=180.0,
+                    motor=None, verify_timestep_divisor=1)  # every release passes
     ev = loose.evaluate(params)
     released = ev.release_index >= 0
     assert released.any()
@@ -142,7 +146,7 @@ def test_min_hold_fraction_fails_released_throws_that_were_not_held(engine):
     assert 0 < strict.success.sum() < ev.success.sum()  # some releases were carried, some were strikes
     np.testing.assert_array_equal(strict.cost, ev.cost)  # the test alone leaves the cost alone
     with pytest.raises(ValueError, match="min_hold_fraction"):
-        Problem(engine, cond, box, min_hold_fraction=1.5)
+        Problem(engine, cond, box, min_hold_fraction=1.5, motor=None, verify_timestep_divisor=1)
 
 
 def test_every_release_costs_less_than_no_release(engine):
@@ -151,10 +155,11 @@ def test_every_release_costs_less_than_no_release(engine):
     box = DEFAULT_BOUNDS
     params = uniform_params(box, 16, seed=2)
     cond = TaskCondition.throw(*PROBE_OBJECT, direction_deg=90.0, v_min_mps=0.32)
-    traj = Problem(engine, cond, box).rollout(params)
+    traj = Problem(engine, cond, box, motor=None, verify_timestep_divisor=1).rollout(params)
     worst_error = 0.0
     for direction in (0.0, 90.0, 180.0, 270.0):
-        problem = Problem(engine, TaskCondition.throw(*PROBE_OBJECT, direction, 0.32), box)
+        problem = Problem(engine, TaskCondition.throw(*PROBE_OBJECT, direction, 0.32), box,
+                          motor=None, verify_timestep_divisor=1)
         ev = problem.score(traj, judge=False)
         released = ev.release_index >= 0
         assert 0 < released.sum() < len(params)

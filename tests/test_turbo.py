@@ -150,7 +150,8 @@ def test_turbo_runs_on_the_real_problem_within_budget():
     from spirob_olr.robot import SceneSpec
     from spirob_olr.sim import RolloutEngine
 
-    problem = Problem(RolloutEngine(SceneSpec(), nthread=2), TaskCondition.grasp(*PROBE_OBJECT), DEFAULT_BOUNDS)
+    problem = Problem(RolloutEngine(SceneSpec(), nthread=2), TaskCondition.grasp(*PROBE_OBJECT), DEFAULT_BOUNDS,
+                      motor=None, verify_timestep_divisor=1)
     res = refine_turbo(problem, neutral_p(), budget=34, seed=0)
     assert res.evaluations == 34 and np.isfinite(res.costs).all()
     assert res.costs[0] == pytest.approx(problem.evaluate(neutral_p()[None]).cost[0])

@@ -95,9 +95,10 @@ def test_the_verdict_is_the_problems_verified_success(engine):
     box = DEFAULT_BOUNDS
     params = np.vstack([_curl_p(0.25, 1.0, 0.5), _curl_p(0.5, 1.0), neutral_p(),
                         box.lower + rng.uniform(size=(3, box.lower.size)) * (box.upper - box.lower)])
-    verified = Problem(engine, cond, box, grasp_spec=loose, verify_timestep_divisor=4)
-    at_dt = Problem(engine, cond, box, grasp_spec=loose).evaluate(params)
-    at_fine = Problem(engine.finer(4), cond, box, grasp_spec=loose).evaluate(params)
+    verified = Problem(engine, cond, box, grasp_spec=loose, verify_timestep_divisor=4, motor=None)
+    at_dt = Problem(engine, cond, box, grasp_spec=loose, motor=None, verify_timestep_divisor=1).evaluate(params)
+    at_fine = Problem(engine.finer(4), cond, box, grasp_spec=loose,
+                      motor=None, verify_timestep_divisor=1).evaluate(params)
     ev = verified.evaluate(params)
     assert at_dt.success.any() and not at_dt.success.all()  # the re-check runs, and a failure is seen
     for k in range(len(params)):
@@ -114,7 +115,7 @@ def test_the_verdict_is_the_problems_verified_success(engine):
 def test_hardware_reverification_uses_the_verdict(engine):
     """reverify's success is judge_replay's: the same flags as the verdict of the replayed file."""
     cond = TaskCondition.grasp(*PROBE_OBJECT)
-    problem = Problem(engine, cond, DEFAULT_BOUNDS, verify_timestep_divisor=4)
+    problem = Problem(engine, cond, DEFAULT_BOUNDS, verify_timestep_divisor=4, motor=None)
     p = _curl_p(0.5, 1.0)
     times, u = commands_at_rate(problem, p)
     out = reverify(problem, times, 10.0 * u, 10.0)

@@ -37,7 +37,7 @@ def engine():
 
 @pytest.fixture(scope="module")
 def factory(engine):
-    return lambda c: Problem(engine, c, DEFAULT_BOUNDS, horizon_s=HORIZON_S)
+    return lambda c: Problem(engine, c, DEFAULT_BOUNDS, horizon_s=HORIZON_S, motor=None, verify_timestep_divisor=1)
 
 
 @pytest.fixture(scope="module")

@@ -23,11 +23,11 @@ __all__ = ["from_mapping", "scene_from_cfg", "weights_from_cfg", "bounds_from_cf
 
 def scene_from_cfg(cfg: Mapping[str, Any]) -> SceneSpec:
     """SceneSpec from the ``robot``, ``object``, ``sim`` and optional ``obstacle`` sections."""
-    obstacle = cfg.get("obstacle")
+    obstacle = cfg.get("obstacle")  # optional, not a conf/ key: a scene with a fixed extra cylinder
     return SceneSpec(
-        design=from_mapping(SpiralDesign, cfg.get("robot"), "robot"),
-        object=from_mapping(ObjectSpec, cfg.get("object"), "object"),
-        sim=from_mapping(SimOptions, cfg.get("sim"), "sim"),
+        design=from_mapping(SpiralDesign, cfg["robot"], "robot"),
+        object=from_mapping(ObjectSpec, cfg["object"], "object"),
+        sim=from_mapping(SimOptions, cfg["sim"], "sim"),
         obstacle=from_mapping(ObstacleSpec, obstacle, "obstacle") if obstacle else None,
     )
 
@@ -60,8 +60,8 @@ def grasp_spec_from_cfg(cfg: Mapping[str, Any]) -> GraspSuccessSpec:
 
 def cmaes_from_cfg(cfg: Mapping[str, Any]) -> CMAESConfig:
     opt = cfg["optimizer"]
-    if opt.get("name") != "cmaes":
-        raise DesignError(f"optimizer.name must be 'cmaes' here, got {opt.get('name')!r}")
+    if opt["name"] != "cmaes":
+        raise DesignError(f"optimizer.name must be 'cmaes' here, got {opt['name']!r}")
     return CMAESConfig(sigma0=opt["sigma0"], popsize=opt["popsize"], stall_generations=opt["stall_generations"],
                        restart_kick=opt["restart_kick"], restart_popsize_factor=opt["restart_popsize_factor"])
 
@@ -72,7 +72,7 @@ def condition_from_cfg(cfg: Mapping[str, Any], x_m: float, z_m: float) -> TaskCo
     if task["name"] == "grasp":
         return TaskCondition.grasp(x_m, z_m)
     if task["name"] == "throw":
-        if task.get("direction_deg") is None:
+        if task["direction_deg"] is None:
             raise DesignError("task.direction_deg must be set for task=throw")
         return TaskCondition.throw(x_m, z_m, task["direction_deg"], task["v_min_mps"])
     raise DesignError(f"task.name must be 'grasp' or 'throw', got {task['name']!r}")
@@ -86,10 +86,9 @@ def problem_from_cfg(cfg: Mapping[str, Any], engine, condition: TaskCondition) -
                    max_direction_error_deg=float(cfg["success"]["max_direction_error_deg"]),
                    min_hold_fraction=float(cfg["success"]["min_hold_fraction"]),
                    phase_width=float(cfg["actuation"]["phase_width"]), motor=motor_from_cfg(cfg),
-                   verify_timestep_divisor=int(cfg["success"].get("verify_timestep_divisor", 1)),
+                   verify_timestep_divisor=int(cfg["success"]["verify_timestep_divisor"]),
                    verify_worst_cost=bool(cfg["success"]["verify_worst_cost"]))
 
 
 def workspace_from_cfg(cfg: Mapping[str, Any]) -> Workspace:
-    ws = cfg.get("workspace") or {}
-    return from_mapping(Workspace, {k: tuple(v) for k, v in ws.items()}, "workspace")
+    return from_mapping(Workspace, {k: tuple(v) for k, v in cfg["workspace"].items()}, "workspace")

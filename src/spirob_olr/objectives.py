@@ -95,9 +95,9 @@ class ObjectiveWeights:
     delta: float = 1e-3
     failure_penalty: float = 200.0
     wrap_either_way: bool = True
-    speed_hinge: bool = False
+    speed_hinge: bool = True
     speed_margin: float = 0.0
-    direction_angle: bool = False
+    direction_angle: bool = True
     w_hold: float = 0.0
     hold_window_s: float = 0.1
 

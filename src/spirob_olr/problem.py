@@ -86,9 +86,10 @@ class Problem:
     max_direction_error_deg: float = 5.0
     min_hold_fraction: float = 0.0
     phase_width: float = PHASE_WIDTH
-    motor: Optional[MotorSpec] = None
-    verify_timestep_divisor: int = 1
     verify_worst_cost: bool = False
+    # no default (keyword only): conf/ sets both, and an ideal motor or no re-check must be asked for
+    motor: Optional[MotorSpec] = field(kw_only=True)
+    verify_timestep_divisor: int = field(kw_only=True)
 
     def __post_init__(self) -> None:
         if int(self.verify_timestep_divisor) != self.verify_timestep_divisor or self.verify_timestep_divisor < 1:

@@ -38,6 +38,10 @@ def _schema_of(cls: type, extra: tuple = ()) -> type:
     specs = []
     for f in dataclasses.fields(cls):
         tp = hints[f.name]
+        if f.default is dataclasses.MISSING and f.default_factory is dataclasses.MISSING:
+            specs.append((f.name, List[typing.get_args(tp)[0]] if typing.get_origin(tp) is tuple else tp,
+                          field(default=MISSING)))
+            continue
         default = f.default if f.default is not dataclasses.MISSING else f.default_factory()
         if typing.get_origin(tp) is tuple:
             tp, default = List[typing.get_args(tp)[0]], list(default)

@@ -29,11 +29,11 @@ class CMAESConfig:
     factor (1 keeps it; 2 is IPOP-CMA-ES, Auger & Hansen 2005, pycma's own
     restart default: a larger population smooths a rugged landscape)."""
 
-    sigma0: float = 0.15
-    popsize: int = 16
-    stall_generations: int = 0
-    restart_kick: float = 0.0
-    restart_popsize_factor: float = 1.0
+    sigma0: float
+    popsize: int
+    stall_generations: int
+    restart_kick: float
+    restart_popsize_factor: float
 
     def __post_init__(self) -> None:
         if not 0 < self.sigma0 <= 1:
@@ -49,7 +49,7 @@ class CMAESConfig:
                              f"got {self.restart_popsize_factor}")
 
 
-def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, config: CMAESConfig = CMAESConfig(),
+def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, config: CMAESConfig,
                  stop_on_success: bool = False, desc: str = "CMA-ES", judge_every: bool = True) -> RefineResult:
     """Minimize the problem's cost from ``x0`` (raw p, (d,)) with m0 = x0, C0 = I.
 
