@@ -108,7 +108,7 @@ def test_unknown_config_keys_are_rejected_with_their_name():
     with pytest.raises(DesignError, match=r"robot\.lenght_m"):
         from_mapping(SpiralDesign, {"lenght_m": 0.4}, "robot")
     with pytest.raises(DesignError, match=r"object\.colour"):
-        scene_from_cfg({"object": {"colour": "red"}})
+        scene_from_cfg({"robot": {}, "object": {"colour": "red"}, "sim": {}})
 
 
 def test_joint_damping_has_the_configured_damping_ratio_against_mujocos_inertia():
