@@ -1,19 +1,23 @@
-"""DVC stage ``ablation@<name>``: grasp refinement without A_wrap, without A_gap, or without the NN start."""
+"""DVC stage ``ablation@<name>``: grasp refinement without A_wrap, without A_gap, or from another start
+(random: without the NN; the MLP, the nearest expert or the mirror-aware nearest expert)."""
 
 import sys
 
-from common import (ROOT, load_params, log_condition_run, metric_files, nn_starts, read_conditions, stage_run,
+from common import (MODEL_DIR, ROOT, load_params, log_condition_run, metric_files, read_conditions, stage_run,
                     write_refine_metrics)
 
 from spirob_olr.pipeline.comparisons import run_ablation
+from spirob_olr.pipeline.warmstart import load_warm_start
 
 
 def main(name: str) -> None:
     cfg = load_params()
     test = read_conditions(ROOT / "data" / "conditions" / "grasp" / "test.json")[:cfg["profile"]["ablations"]["n_test"]]
     with stage_run(cfg, f"ablation@{name}", outputs=metric_files(f"ablations/{name}")):
-        records = run_ablation(cfg, "grasp", name, test, nn_starts(test), ROOT / "results" / "ablations" / name,
-                               on_record=log_condition_run)
+        warm_start = load_warm_start(MODEL_DIR)
+        records = run_ablation(cfg, "grasp", name, test, warm_start.propose(test, cfg["model"]["start"]),
+                               ROOT / "results" / "ablations" / name, on_record=log_condition_run,
+                               warm_start=warm_start)
         write_refine_metrics(f"ablations/{name}", records)
 
 

@@ -105,3 +105,26 @@ def test_the_proposed_start_of_a_solved_training_condition_passes_the_verdict():
     p_mirror = ws.propose([mirrored], "nearest_mirror")[0]
     np.testing.assert_allclose(p_mirror, mirror_params(p))
     assert judge_kept(problem_from_cfg(cfg, engine, mirrored), p_mirror).success
+
+
+def test_start_ablations_refine_from_their_warm_start_and_cost_ablations_from_the_configured_one(model_dir, tmp_path):
+    """Real refinements of 2 rollouts: each record's start is the one its ablation names."""
+    import copy
+
+    from spirob_olr.pipeline.checks import check_config
+    from spirob_olr.pipeline.comparisons import START_ABLATIONS, random_starts, run_ablation
+
+    cfg = copy.deepcopy(check_config(load_config(["profile=smoke"], str(ROOT / "conf"))))
+    cfg["profile"]["grasp"]["refine_budget"] = 2
+    ws = load_warm_start(model_dir[0])
+    conditions = [TaskCondition.grasp(-0.04, 0.40)]
+    configured = ws.propose(conditions, "mlp")
+    for name in ("nearest_start", "nearest_mirror_start", "no_nn", "no_gap"):
+        rec = run_ablation(cfg, "grasp", name, conditions, configured, tmp_path / name, warm_start=ws)[0]
+        kind = START_ABLATIONS.get(name)
+        expected = (random_starts(cfg, "grasp", conditions) if kind == "random" else
+                    configured if kind is None else ws.propose(conditions, kind))[0]
+        np.testing.assert_allclose(rec["start_p"], expected)
+        assert rec["evaluations"] <= 2
+    with pytest.raises(ValueError, match="pass warm_start"):
+        run_ablation(cfg, "grasp", "mlp_start", conditions, configured, tmp_path / "x")

@@ -7,8 +7,11 @@ paper: ``nearest_cmaes`` (the nearest training condition's expert p, then
 CMA-ES) and ``ws_cmaes`` (WS-CMA-ES warm-started from the expert solutions).
 
 Ablations (grasp): ``no_wrap`` (w_wrap = 0) and ``no_gap`` (w_gap = 0)
-refine the ablated cost from the NN start and are judged by the same success
-test; ``no_nn`` starts CMA-ES from a seeded uniform point of the search box.
+refine the ablated cost from the configured warm start (``model.start``) and
+are judged by the same success test; ``no_nn`` starts CMA-ES from a seeded
+uniform point of the search box; ``mlp_start``, ``nearest_start`` and
+``nearest_mirror_start`` start it from that warm start of the trained model
+directory (``pipeline.warmstart``), whatever ``model.start`` is.
 """
 
 from __future__ import annotations
@@ -22,11 +25,17 @@ from ..conditions import TaskCondition
 from ..config import bounds_from_cfg
 from ..learn.nearest import nearest_expert
 from .refine import refine_conditions, refine_seed
+from .warmstart import WarmStart
 
-__all__ = ["BASELINES", "ABLATIONS", "run_baseline", "run_ablation", "random_starts"]
+__all__ = ["BASELINES", "ABLATIONS", "START_ABLATIONS", "run_baseline", "run_ablation", "random_starts"]
 
 BASELINES = ("de", "spsa", "turbo", "nelder_mead", "ws_cmaes", "nearest_cmaes")
-ABLATIONS = {"no_wrap": {"w_wrap": 0.0}, "no_gap": {"w_gap": 0.0}, "no_nn": {}}
+ABLATIONS = {"no_wrap": {"w_wrap": 0.0}, "no_gap": {"w_gap": 0.0}, "no_nn": {}, "mlp_start": {},
+             "nearest_start": {}, "nearest_mirror_start": {}}
+"""Ablation name -> objective weight overrides."""
+START_ABLATIONS = {"no_nn": "random", "mlp_start": "mlp", "nearest_start": "nearest",
+                   "nearest_mirror_start": "nearest_mirror"}
+"""Ablations that change the start only: name -> the start kind (``random``, or a WarmStart kind)."""
 
 
 def run_baseline(cfg: Mapping[str, Any], setting: str, method: str, conditions: Sequence[TaskCondition],
@@ -68,11 +77,23 @@ def random_starts(cfg: Mapping[str, Any], setting: str, conditions: Sequence[Tas
 
 
 def run_ablation(cfg: Mapping[str, Any], setting: str, name: str, conditions: Sequence[TaskCondition],
-                 nn_starts: np.ndarray, out_dir: Path,
-                 on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
-    """CMA-ES on ``conditions`` under ablation ``name`` (one of :data:`ABLATIONS`), resumable."""
+                 nn_starts: np.ndarray, out_dir: Path, on_record: Optional[Callable[[dict], None]] = None,
+                 warm_start: Optional[WarmStart] = None) -> list[dict]:
+    """CMA-ES on ``conditions`` under ablation ``name`` (one of :data:`ABLATIONS`), resumable.
+
+    nn_starts: (n, 24) the configured warm start of the conditions (the start of the cost ablations);
+    warm_start: the trained warm start, needed by the start ablations other than ``no_nn``.
+    """
     if name not in ABLATIONS:
         raise ValueError(f"unknown ablation {name!r}; known: {list(ABLATIONS)}")
-    starts = random_starts(cfg, setting, conditions) if name == "no_nn" else nn_starts
+    kind = START_ABLATIONS.get(name)
+    if kind == "random":
+        starts = random_starts(cfg, setting, conditions)
+    elif kind is not None:
+        if warm_start is None:
+            raise ValueError(f"ablation {name!r} starts from the {kind!r} warm start: pass warm_start")
+        starts = warm_start.propose(conditions, kind)
+    else:
+        starts = nn_starts
     return refine_conditions(cfg, conditions, starts, out_dir, setting, cost_overrides=ABLATIONS[name],
                              on_record=on_record)
