@@ -17,8 +17,12 @@ from pathlib import Path
 
 from common import ROOT, load_params, log_metrics, metric_files, stage_run, write_json
 
+from spirob_olr.config import scene_from_cfg
 from spirob_olr.hardware.pipeline import hardware_summary, run_hardware_protocol
 from spirob_olr.hardware.report import hardware_report
+from spirob_olr.hardware.spec import hardware_from_cfg
+from spirob_olr.hardware.trials import HARDWARE_SEED_SALT, apply_rerefinement, place_obstacles, select_trials
+from spirob_olr.pipeline.jobs import condition_seed, refine_job
 from spirob_olr.pipeline.parallel import read_record
 from spirob_olr.pipeline.provenance import provenance_header, stamp
 
@@ -39,6 +43,18 @@ def read_setting_records(records_root: Path, settings) -> tuple[dict, dict]:
     return records, skipped
 
 
+def hardware_trials(cfg, records: dict) -> list:
+    """The first N records of each setting as trials; the obstacle grasps re-refined with the obstacle in place
+    (CMA-ES from the record's p, ``hardware.obstacle.budget`` rollouts, stopping at the first success)."""
+    hw, scene = hardware_from_cfg(cfg), scene_from_cfg(cfg)
+    trials = select_trials(records, hw.trials)
+    for trial, condition in place_obstacles(trials, hw.obstacle, scene.design.units(), float(scene.object.radius_m)):
+        seed = condition_seed(int(cfg["seed"]), HARDWARE_SEED_SALT, trial.index)
+        record = refine_job(cfg, condition.to_dict(), int(hw.obstacle.budget), seed, True, x0=trial.p.tolist())
+        apply_rerefinement(trial, condition, record, seed, print)
+    return trials
+
+
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--records", type=Path, default=ROOT / "results" / "refine_eval")
@@ -53,7 +69,8 @@ def main() -> None:
     outputs = [ROOT / "reports" / "hardware.md", *metric_files("hardware")]
     with stage_run(cfg, "hardware_run", outputs=outputs) if tracked else contextlib.nullcontext():
         metrics, results, timing = run_hardware_protocol(
-            cfg, records, out / "data" / "hardware" / "export", out / "results" / "hardware", skipped)
+            cfg, hardware_trials(cfg, records), out / "data" / "hardware" / "export", out / "results" / "hardware",
+            skipped)
         write_json(out / "metrics" / "hardware.json", metrics)
         write_json(out / "metrics" / "timing" / "hardware.json",
                    {"total_wall_time_s": time.perf_counter() - start, "trials": timing})

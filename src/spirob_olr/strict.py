@@ -5,7 +5,7 @@ from __future__ import annotations
 from dataclasses import fields
 from typing import Any, Mapping, TypeVar
 
-from .robot.design import DesignError
+from .errors import DesignError
 
 __all__ = ["from_mapping"]
 

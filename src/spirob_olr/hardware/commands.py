@@ -196,7 +196,7 @@ def cmd_hw_run(args, cfg) -> int:
 def cmd_hw_evaluate(args, cfg) -> int:
     from ..conditions import TaskCondition
     from ..config import grasp_spec_from_cfg, scene_from_cfg
-    from ..pipeline.parallel import write_json_atomic
+    from ..jsonio import write_json_atomic
     from .spec import hardware_from_cfg
     from .video_eval import evaluate_video
 

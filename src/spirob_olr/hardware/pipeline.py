@@ -1,4 +1,4 @@
-"""The hardware stage's work: trials from the refined records, obstacles, the twin runs, metrics.
+"""The hardware stage's work: the twin runs of the trials, their evaluation, metrics.
 
 The stage script reads the records and the config and hands them in; this
 module writes the exported files, the manifest, the run directories and
@@ -12,14 +12,13 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 
 from joblib import Parallel, delayed
 
-from ..config import scene_from_cfg
-from ..pipeline.parallel import write_json_atomic
+from ..config import motor_from_cfg
+from ..jsonio import write_json_atomic
 from .export import write_manifest
 from .protocol import evaluate_real_video, run_trial
 from .report import summarize
-from ..config import motor_from_cfg
 from .spec import hardware_from_cfg
-from .trials import add_obstacles, select_trials
+from .trials import Trial
 
 __all__ = ["run_hardware_protocol", "hardware_summary"]
 
@@ -36,22 +35,19 @@ def hardware_summary(cfg: Mapping[str, Any]) -> dict:
             "camera": f"{cam.width_px}x{cam.height_px} px, grid {1000 * cam.grid_spacing_m:g} mm"}
 
 
-def run_hardware_protocol(cfg: Mapping[str, Any], records_by_setting: Mapping[str, Sequence[dict]],
-                          export_dir: Path, run_dir: Path, skipped: Optional[Mapping[str, str]] = None,
+def run_hardware_protocol(cfg: Mapping[str, Any], trials: Sequence[Trial], export_dir: Path, run_dir: Path,
+                          skipped: Optional[Mapping[str, str]] = None,
                           progress: Callable[[str], None] = print) -> tuple[dict, list[dict], dict]:
-    """Select, re-refine (obstacles), export, run on the twin, evaluate; returns (metrics, results, timing).
+    """Export, run on the twin, evaluate ``trials``; returns (metrics, results, timing).
 
-    records_by_setting: {setting: refined records in order}; the first N of
-    each (``hardware.trials``) become trials. Writes
+    trials: :func:`~spirob_olr.hardware.trials.select_trials` of the refined
+    records, the obstacle grasps already re-refined (the stage). Writes
     ``export_dir/<trial_id>.csv`` + ``manifest.json`` and
     ``run_dir/<trial_id>/...`` + ``run_dir/trials.json``.
     """
     hw = hardware_from_cfg(cfg)
-    scene = scene_from_cfg(cfg)
-    trials = select_trials(records_by_setting, hw.trials)
     if not trials:
         raise ValueError("no hardware trials: every setting is missing or empty")
-    add_obstacles(cfg, trials, hw.obstacle, scene.design.units(), float(scene.object.radius_m), progress)
     export_dir, run_dir = Path(export_dir), Path(run_dir)
     export_dir.mkdir(parents=True, exist_ok=True)
     run_dir.mkdir(parents=True, exist_ok=True)

@@ -31,7 +31,8 @@ import numpy as np
 
 from ..config import grasp_spec_from_cfg, problem_from_cfg, scene_from_cfg
 from ..objectives import find_release
-from ..pipeline.parallel import cached_engine, write_json_atomic
+from ..jsonio import write_json_atomic
+from ..sim.cache import cached_engine
 from .drivers import SimTwinDriver, VirtualClock
 from .export import export_p, manifest_entry, write_trial_csv
 from .runner import execute_trial, write_log

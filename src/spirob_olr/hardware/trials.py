@@ -3,7 +3,9 @@
 The stage hands in the refinement records of each setting (in condition-id
 order); the first N of each become trials. A configured share of the grasp
 trials gets a stationary cylinder beside the target (the paper's cluttered
-grasps) and is re-refined with it in place by CMA-ES from the record's p.
+grasps) and is re-refined with it in place from the record's p: the stage runs
+the pipeline's CMA-ES and hands the records back (this package does not
+import the pipeline).
 """
 
 from __future__ import annotations
@@ -11,7 +13,7 @@ from __future__ import annotations
 import dataclasses
 import math
 from dataclasses import dataclass, field
-from typing import Any, Mapping, Optional, Sequence
+from typing import Any, Callable, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -20,7 +22,8 @@ from ..robot.design import UnitGeometry
 from ..robot.mjcf import ObstacleSpec
 from .spec import HardwareError, ObstaclePlan, TrialPlan
 
-__all__ = ["Trial", "select_trials", "place_obstacle", "add_obstacles", "HARDWARE_SEED_SALT"]
+__all__ = ["Trial", "select_trials", "place_obstacle", "place_obstacles", "apply_rerefinement",
+           "HARDWARE_SEED_SALT"]
 
 HARDWARE_SEED_SALT = 7919  # separates the obstacle re-refinement seeds from the pipeline's
 
@@ -83,34 +86,37 @@ def place_obstacle(condition: TaskCondition, plan: ObstaclePlan, units: UnitGeom
     return None
 
 
-def add_obstacles(cfg: Mapping[str, Any], trials: list[Trial], plan: ObstaclePlan, units: UnitGeometry,
-                  object_radius_m: float, progress=None) -> list[Trial]:
-    """Give the last ``round(fraction * n_grasps)`` grasp trials an obstacle and re-refine their p.
+def place_obstacles(trials: list[Trial], plan: ObstaclePlan, units: UnitGeometry,
+                    object_radius_m: float) -> list[tuple[Trial, TaskCondition]]:
+    """The last ``round(fraction * n_grasps)`` grasp trials, each with its condition plus an obstacle.
 
-    Re-refinement: :func:`spirob_olr.pipeline.jobs.refine_job` from the
-    record's p with ``plan.budget`` rollouts, stopping at the first success
-    (a p that already succeeds with the obstacle costs one rollout). The
-    trial keeps the new p either way; its ``obstacle`` dict says whether the
-    re-refinement succeeded.
+    A trial with no free place (:func:`place_obstacle`) is marked ``obstacle = {"placed": False}`` and
+    left out. The caller re-refines each returned condition (the hardware stage: the pipeline's CMA-ES
+    from the trial's p with ``plan.budget`` rollouts, stopping at the first success, its seed salted with
+    :data:`HARDWARE_SEED_SALT`) and hands the record to :func:`apply_rerefinement`.
     """
-    from ..pipeline.jobs import condition_seed, refine_job
-
     grasps = [t for t in trials if not t.condition.is_throw]
     n = int(math.floor(plan.fraction * len(grasps) + 0.5))
+    placed = []
     for t in grasps[len(grasps) - n:] if n else []:
         obstacle = place_obstacle(t.condition, plan, units, object_radius_m)
         if obstacle is None:
             t.obstacle = {"placed": False}
             continue
-        cond = dataclasses.replace(t.condition, obstacle=obstacle)
-        seed = condition_seed(int(cfg["seed"]), HARDWARE_SEED_SALT, t.index)
-        rec = refine_job(cfg, cond.to_dict(), int(plan.budget), seed, True, x0=t.p.tolist())
-        t.condition, t.p = cond, np.asarray(rec["p"], dtype=float)
-        t.trial_id = f"{t.trial_id}_obst"
-        t.obstacle = {"placed": True, "x_m": obstacle.x_m, "z_m": obstacle.z_m, "radius_m": obstacle.radius_m,
-                      "rerefine_success": bool(rec["success"]), "evaluations": int(rec["evaluations"]),
-                      "evals_to_success": rec["evals_to_success"], "seed": seed}
-        if progress:
-            progress(f"{t.trial_id}: obstacle at ({obstacle.x_m:+.3f}, {obstacle.z_m:+.3f}) m, re-refined "
-                     f"{'to success' if rec['success'] else 'without success'} in {rec['evaluations']} rollouts")
-    return trials
+        placed.append((t, dataclasses.replace(t.condition, obstacle=obstacle)))
+    return placed
+
+
+def apply_rerefinement(trial: Trial, condition: TaskCondition, record: Mapping[str, Any], seed: int,
+                       progress: Optional[Callable[[str], None]] = None) -> None:
+    """Give ``trial`` its obstacle ``condition`` and the re-refined p of ``record`` (kept either way; its
+    ``obstacle`` dict says whether the re-refinement succeeded, in how many rollouts, with which seed)."""
+    obstacle = condition.obstacle
+    trial.condition, trial.p = condition, np.asarray(record["p"], dtype=float)
+    trial.trial_id = f"{trial.trial_id}_obst"
+    trial.obstacle = {"placed": True, "x_m": obstacle.x_m, "z_m": obstacle.z_m, "radius_m": obstacle.radius_m,
+                      "rerefine_success": bool(record["success"]), "evaluations": int(record["evaluations"]),
+                      "evals_to_success": record["evals_to_success"], "seed": seed}
+    if progress:
+        progress(f"{trial.trial_id}: obstacle at ({obstacle.x_m:+.3f}, {obstacle.z_m:+.3f}) m, re-refined "
+                 f"{'to success' if record['success'] else 'without success'} in {record['evaluations']} rollouts")

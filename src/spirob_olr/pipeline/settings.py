@@ -10,7 +10,7 @@ import zlib
 from typing import Any, Mapping
 
 from ..conditions import ConditionError, TaskCondition
-from ..schema import ConfigError
+from ..errors import ConfigError
 
 __all__ = ["setting_of", "task_profile", "setting_salt", "condition_kwargs"]
 

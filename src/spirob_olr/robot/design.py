@@ -25,11 +25,9 @@ from dataclasses import dataclass
 
 import numpy as np
 
+from ..errors import DesignError
+
 __all__ = ["SpiralDesign", "UnitGeometry", "DesignError", "solve_growth_rate"]
-
-
-class DesignError(ValueError):
-    """A spiral design parameter is invalid; the message names it."""
 
 
 @dataclass(frozen=True)
