@@ -35,10 +35,6 @@ sim:
   slack_fraction: 0.5
   contact_timeconst_s: 0.01
   limit_timeconst_s: 0.004
-task:
-  name: grasp
-  direction_deg: null
-  v_min_mps: 0.0
 objective:
   w_wrap: 1.0
   w_gap: 20.0

@@ -5,7 +5,6 @@ defaults:
   - robot: spirob46
   - object: cylinder15
   - sim: default
-  - task: grasp
   - objective: default
   - success: default
   - actuation: default
@@ -19,11 +18,11 @@ defaults:
 
 seed: 0
 horizon_s: 3.5
-solve:                # `spirob-olr solve`: one condition (aliases object.x, object.z)
+solve:                # `spirob-olr solve` (conf/solve.yaml): object start (aliases object.x, object.z)
   x_m: -0.04
   z_m: 0.40
   out: outputs/solve
-settings:             # the pipeline's task settings (one DVC foreach entry each; the profile picks which run)
+settings:             # the task settings (one DVC foreach entry each; the profile picks which run; solve's `setting=`)
   grasp: {task: grasp}
   # release directions are measured in the x-z task plane from the +x axis (90 = straight ahead, +z)
   throw135: {task: throw, direction_deg: 135.0, v_min_mps: 0.18}  # the paper's trial 1

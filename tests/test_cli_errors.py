@@ -1,5 +1,5 @@
 """`spirob-olr` on bad input: one line naming the key, the value and what is allowed, exit 2, before any
-work; no verified success: exit 3; solution.json is strict JSON."""
+work (for a sweep: before any job); no verified success: exit 3; solution.json is strict JSON."""
 
 import json
 import os
@@ -32,11 +32,13 @@ def no_engine(monkeypatch):
     (["budget=abc"], ["optimizer.budget", "'abc'", "positive integer"]),
     (["budget=2.5"], ["optimizer.budget", "2.5", "positive integer"]),
     (["object.x=abc"], ["object.x (solve.x_m)", "'abc'", "Float"]),
-    (["task=foo"], ["task=foo", "unknown task", "grasp, throw"]),
+    (["setting=foo"], ["setting=foo", "unknown setting", "grasp, throw135, throw45, throw90"]),
+    (["task=throw"], ["task=throw", "no such config key", "setting, settings"]),  # one vocabulary: settings
     (["profile=nope"], ["profile=nope", "paper, quick, smoke"]),
     (["optimizer.budgetx=3"], ["optimizer.budgetx=3", "no such config key", "optimizer.budget,"]),
     (["sim.timestep_s=fast"], ["sim.timestep_s", "'fast'", "Float"]),
-    (["task=throw", "v_min=-1"], ["v_min (task.v_min_mps)", "-1.0", ">= 0"]),
+    (["setting=throw90", "settings.throw90.v_min_mps=-1"], ["settings.throw90", "v_min_mps", ">= 0", "-1.0"]),
+    (["--multirun", "seed=0,1", "object.x=-0.04,0.3"], ["object.x (solve.x_m)=0.3", "outside the workspace"]),
     (["success.verify_timestep_divisor=0"], ["success.verify_timestep_divisor", "positive integer", "got 0"]),
     (["--bogus"], ["--bogus", "key=value"]),
 ])
@@ -59,7 +61,7 @@ def test_the_traceback_only_with_verbose_or_hydra_full_error():
     quiet = _run("solve", "budget=abc")
     assert quiet.returncode == EXIT_BAD_INPUT and "Traceback" not in quiet.stderr
     assert quiet.stderr.strip().count("\n") == 0 and "optimizer.budget" in quiet.stderr
-    for run in (_run("solve", "budget=abc", "--verbose"), _run("solve", "task=foo", env={"HYDRA_FULL_ERROR": "1"})):
+    for run in (_run("solve", "budget=abc", "--verbose"), _run("solve", "setting=foo", env={"HYDRA_FULL_ERROR": "1"})):
         assert run.returncode != 0 and "Traceback" in run.stderr
 
 

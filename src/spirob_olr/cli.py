@@ -2,7 +2,9 @@
 
 Every command composes the Hydra config in ``conf/`` (the one in the working
 directory, else the repository's) and accepts Hydra-style overrides after its
-options, e.g. ``spirob-olr model --out robot.xml robot.length_m=0.3``.
+options, e.g. ``spirob-olr model --out robot.xml robot.length_m=0.3``. ``solve``
+is a Hydra app (``@hydra.main`` on ``conf/solve.yaml``) with Hydra's whole
+grammar: ``spirob-olr solve --multirun setting=grasp,throw90 seed=0,1``.
 
 Exit status: 0 done (for ``solve``: a verified success); 2 bad input (one line
 naming the key, the value and what is allowed, before any work; the traceback
@@ -17,14 +19,16 @@ import math
 import os
 import re
 import sys
+import time
 from pathlib import Path
 from typing import Any, Optional, Sequence
 
 import numpy as np
 import yaml
+from hydra.experimental.callback import Callback
 
-__all__ = ["main", "load_config", "find_config_dir", "InputError", "check_solve_inputs",
-           "EXIT_BAD_INPUT", "EXIT_NO_SUCCESS"]
+__all__ = ["main", "load_config", "find_config_dir", "InputError", "check_solve_inputs", "solve_jobs",
+           "SweepSummary", "EXIT_BAD_INPUT", "EXIT_NO_SUCCESS"]
 
 EXIT_BAD_INPUT = 2
 EXIT_NO_SUCCESS = 3
@@ -40,13 +44,14 @@ def find_config_dir(explicit: Optional[str] = None) -> Path:
     raise SystemExit(f"no Hydra config found (looked for config.yaml in {explicit or './conf'} and {REPO_CONF})")
 
 
-def load_config(overrides: Sequence[str] = (), config_dir: Optional[str] = None) -> dict[str, Any]:
-    """Compose ``conf/config.yaml`` with Hydra overrides into a plain dict."""
+def load_config(overrides: Sequence[str] = (), config_dir: Optional[str] = None,
+                config_name: str = "config") -> dict[str, Any]:
+    """Compose ``conf/<config_name>.yaml`` with Hydra overrides into a plain dict."""
     from hydra import compose, initialize_config_dir
     from omegaconf import OmegaConf
 
     with initialize_config_dir(config_dir=str(find_config_dir(config_dir)), version_base="1.3"):
-        cfg = compose(config_name="config", overrides=list(overrides))
+        cfg = compose(config_name=config_name, overrides=list(overrides))
     return OmegaConf.to_container(cfg, resolve=True)
 
 
@@ -73,6 +78,8 @@ def cmd_model(args, cfg) -> int:
 
 def _read_commands(args, nstep: int, dt: float) -> np.ndarray:
     """(nstep, 2) commands from --constant or a file (.npy (n, 2) or CSV t,u_L,u_R), held between samples."""
+    from .hardware.export import zoh_commands
+
     if args.commands is None:
         return np.tile(np.clip(args.constant, 0, 1), (nstep, 1))
     path = Path(args.commands)
@@ -86,10 +93,7 @@ def _read_commands(args, nstep: int, dt: float) -> np.ndarray:
         times, data = table[:, 0], table[:, 1:]
     if data.ndim != 2 or data.shape[1] != 2:
         raise SystemExit(f"{path}: expected (n, 2) commands, got shape {data.shape}")
-    # zero-order hold: the sample in force at each physics step
-    t = np.arange(nstep) * dt
-    idx = np.clip(np.searchsorted(times, t, side="right") - 1, 0, len(data) - 1)
-    return np.clip(data[idx], 0.0, 1.0)
+    return zoh_commands(times, data, 1.0, dt, duration_s=nstep * dt)  # u in [0, 1]: a stroke of 1
 
 
 def cmd_simulate(args, cfg) -> int:
@@ -114,8 +118,7 @@ def cmd_simulate(args, cfg) -> int:
 
 
 # Short aliases accepted by `spirob-olr solve`, rewritten to the config keys.
-SOLVE_ALIASES = {"object.x": "solve.x_m", "object.z": "solve.z_m", "direction_deg": "task.direction_deg",
-                 "v_min": "task.v_min_mps", "budget": "optimizer.budget", "seed": "seed"}
+SOLVE_ALIASES = {"object.x": "solve.x_m", "object.z": "solve.z_m", "budget": "optimizer.budget"}
 
 
 def rewrite_aliases(overrides: Sequence[str]) -> list[str]:
@@ -131,16 +134,22 @@ class InputError(ValueError):
 
 
 def check_solve_inputs(cfg: dict[str, Any]):
-    """Validate the config and the condition of ``spirob-olr solve`` before any work; returns the TaskCondition.
+    """Validate the config of ``spirob-olr solve`` (conf/solve.yaml composed) before any work.
 
+    Returns (the validated pipeline config, the TaskCondition of setting ``setting`` at (solve.x_m, solve.z_m)).
     Raises :class:`InputError` (or the config's own ConfigError) naming the key. The object start must lie in
     the workspace box (``workspace``), within the robot's length of its base, and clear of the robot at rest;
     the reach map proper needs the simulator (its probe rollouts) and is the pipeline's sampling check.
     """
-    from .conditions import ConditionError, overlaps_rest_pose
-    from .config import condition_from_cfg, scene_from_cfg, workspace_from_cfg
+    from .conditions import TaskCondition, overlaps_rest_pose
+    from .config import scene_from_cfg, workspace_from_cfg
     from .pipeline.checks import check_config
+    from .pipeline.settings import setting_of
 
+    cfg = dict(cfg)
+    setting = cfg.pop("setting")  # solve's own key; the rest is the pipeline's config and its schema
+    if setting not in (cfg.get("settings") or {}):
+        raise InputError(f"setting={setting}: unknown setting; allowed: {', '.join(cfg.get('settings') or {})}")
     budget = cfg.get("optimizer", {}).get("budget")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise InputError(f"budget (optimizer.budget)={budget!r}: must be a positive integer number of rollouts")
@@ -160,25 +169,23 @@ def check_solve_inputs(cfg: dict[str, Any]):
     if overlaps_rest_pose(scene.design.units(), x, z, scene.object.radius_m):
         raise InputError(f"object.x, object.z (solve.x_m, solve.z_m)=({x}, {z}) m: the object overlaps the "
                          f"robot at rest; allowed: at least its radius + 5 mm clear of the body")
-    try:
-        return condition_from_cfg(cfg, x, z)
-    except ConditionError as err:  # named by its field: name the command-line key too
-        field = str(err).split(" ", 1)[0].split("=", 1)[0]
-        key = {"v_min_mps": "v_min (task.v_min_mps)", "direction_deg": "direction_deg (task.direction_deg)"}.get(field)
-        raise InputError(f"{key}: {err}" if key else str(err)) from None
+    spec = setting_of(cfg, setting)  # names a bad direction or v_min as settings.<setting>.<key>
+    if spec["task"] == "grasp":
+        return cfg, TaskCondition.grasp(x, z)
+    return cfg, TaskCondition.throw(x, z, spec["direction_deg"], spec["v_min_mps"])
 
 
-def cmd_solve(args, cfg) -> int:
+def solve_and_report(cfg: dict[str, Any], out: Path) -> int:
+    """Solve the condition of ``cfg`` (conf/solve.yaml composed), write it into ``out``; returns the exit status."""
     from .config import cmaes_from_cfg, problem_from_cfg
     from .pipeline.solve import solve_condition, write_solution
 
-    condition = check_solve_inputs(cfg)
+    cfg, condition = check_solve_inputs(cfg)
     engine = _engine(cfg)
     problem = problem_from_cfg(cfg, engine, condition)
     opt = cfg["optimizer"]
     result = solve_condition(problem, cmaes_from_cfg(cfg), budget=opt["budget"], seed=cfg["seed"],
                              stop_on_success=opt["stop_on_success"])
-    out = Path(args.out or cfg["solve"]["out"])
     summary = write_solution(problem, result, out)
     n = summary["evaluations"]
     if summary["success"]:
@@ -192,6 +199,97 @@ def cmd_solve(args, cfg) -> int:
           f"{summary['wall_time_s']:.1f} s")
     print(f"wrote {out}/solution.json, commands_100hz.csv, solve.png")
     return 0 if summary["success"] else EXIT_NO_SUCCESS
+
+
+# @hydra.main returns nothing: the run (or, for --multirun, the SweepSummary callback) leaves its exit status here.
+_solve_status = [EXIT_NO_SUCCESS]
+
+
+def solve_job(cfg) -> int:
+    """The Hydra task of ``spirob-olr solve``: one solve into this job's output directory (hydra.run / sweep dir)."""
+    from hydra.core.hydra_config import HydraConfig
+    from omegaconf import OmegaConf
+
+    _solve_status[0] = solve_and_report(OmegaConf.to_container(cfg, resolve=True),
+                                        Path(HydraConfig.get().runtime.output_dir))
+    return _solve_status[0]
+
+
+class SweepSummary(Callback):
+    """Hydra callback (``hydra.callbacks`` in conf/solve.yaml): at the end of a ``--multirun`` it writes
+    sweep_summary.csv and .json (one row per job: overrides, success, rollouts, cost) into the sweep directory.
+
+    The exit status of the sweep is 0 when every job found a verified success, else 3.
+    """
+
+    def on_multirun_start(self, config, **kwargs) -> None:
+        self.started = time.time()  # job directories written before this belong to an earlier sweep
+
+    def on_multirun_end(self, config, **kwargs) -> None:
+        from .pipeline.solve import sweep_rows, write_sweep_summary
+
+        sweep_dir = Path(config.hydra.sweep.dir)
+        rows = sweep_rows(sweep_dir, since=self.started)
+        write_sweep_summary(rows, sweep_dir)
+        solved = sum(bool(r["success"]) for r in rows)
+        _solve_status[0] = 0 if rows and solved == len(rows) else EXIT_NO_SUCCESS
+        print(f"sweep: {solved}/{len(rows)} jobs with a verified success; wrote {sweep_dir}/sweep_summary.csv, .json")
+
+
+def _refuse_options(options: Sequence[str]) -> int:
+    print(f"spirob-olr: error: unknown option(s) {list(options)}; config overrides look like key=value", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
+def _is_hydra_override(item: str) -> bool:
+    key = item.lstrip("+~").partition("=")[0]
+    return key == "hydra" or key.startswith(("hydra.", "hydra/", "override "))
+
+
+def solve_jobs(overrides: Sequence[str], multirun: bool) -> list[list[str]]:
+    """The overrides of every job Hydra will run: the one run, or the sweep expanded as Hydra's basic sweeper
+    does (Hydra's own ``hydra.*`` overrides are not swept; they go to every job)."""
+    if not multirun:
+        return [list(overrides)]
+    from hydra._internal.core_plugins.basic_sweeper import BasicSweeper
+    from hydra.core.override_parser.overrides_parser import OverridesParser
+
+    fixed = [o for o in overrides if _is_hydra_override(o)]
+    swept = OverridesParser.create().parse_overrides([o for o in overrides if not _is_hydra_override(o)])
+    return [fixed + job for batch in BasicSweeper.split_arguments(swept, None) for job in batch]
+
+
+def solve_main(hydra_args: Sequence[str], out: Optional[str], config_dir: Optional[str], verbose: bool) -> int:
+    """``spirob-olr solve``: check every job's input first (exit 2, one line), then run the Hydra app on them."""
+    import hydra
+    from hydra._internal.utils import get_args_parser  # Hydra's own command line: flags and overrides
+
+    flags, unknown = get_args_parser().parse_known_args(list(hydra_args))
+    if unknown:
+        return _refuse_options(unknown)
+    overrides = rewrite_aliases(flags.overrides) + ([f"solve.out={out}"] if out else [])
+    conf = find_config_dir(config_dir)
+    inspects = bool(flags.help or flags.hydra_help or flags.cfg or flags.info or flags.shell_completion)
+    if not inspects:  # a run or a sweep
+        job = overrides
+        try:
+            for job in solve_jobs(overrides, flags.multirun or "hydra.mode=MULTIRUN" in overrides):
+                check_solve_inputs(load_config(job, str(conf), "solve"))
+        except Exception as err:  # bad input: one line, unless asked for the traceback
+            line = input_error_line(err, job, str(conf), "solve")
+            if line is None or verbose:
+                raise
+            print(f"spirob-olr: error: {line}", file=sys.stderr)
+            return EXIT_BAD_INPUT
+    app = hydra.main(config_path=str(conf), config_name="solve", version_base="1.3")(solve_job)
+    given = set(flags.overrides)
+    saved, sys.argv = sys.argv, ["spirob-olr solve", *[a for a in hydra_args if a not in given], *overrides]
+    _solve_status[0] = EXIT_NO_SUCCESS
+    try:
+        app()  # reads sys.argv, as @hydra.main does
+    finally:
+        sys.argv = saved
+    return 0 if inspects else _solve_status[0]
 
 
 def cmd_compose_params(args, cfg) -> int:
@@ -232,16 +330,12 @@ def build_parser() -> argparse.ArgumentParser:
     p.add_argument("--out", default="outputs/simulate")
     p.set_defaults(func=cmd_simulate)
 
-    p = sub.add_parser("solve", help="CMA-ES for one task condition (e.g. task=grasp object.x=0.1 object.z=0.3)",
-                       description="Solve one condition from the neutral start. Overrides: task=grasp|throw, "
-                                   "object.x=, object.z= (m), direction_deg=, v_min= (m/s), budget=, seed=, "
-                                   "or any config key. Exit status: 0 verified success (it passes the success "
-                                   "test at sim.timestep_s and at sim.timestep_s / success.verify_timestep_divisor), "
-                                   f"{EXIT_NO_SUCCESS} no verified success within the budget, {EXIT_BAD_INPUT} "
-                                   "bad input (object outside the workspace or reach, bad budget, unknown key "
-                                   "or option, wrong type), checked before any work.")
+    # solve's --help is Hydra's (conf/solve.yaml, hydra.help): everything after `solve` but --out is Hydra's
+    p = sub.add_parser("solve", add_help=False,
+                       help="CMA-ES for one condition of a setting, a Hydra app (e.g. setting=throw90 object.x=0.1 "
+                            "object.z=0.3; --multirun sweeps; --help for more)")
     p.add_argument("--out", help="output directory (default: solve.out from the config)")
-    p.set_defaults(func=cmd_solve)
+    p.set_defaults(func=None)
 
     p = sub.add_parser("compose-params", help="compose conf/ into params.yaml (what `dvc exp run` does)")
     p.add_argument("--out", default="params.yaml")
@@ -262,12 +356,13 @@ def _override_value(overrides: Sequence[str], key: str) -> Optional[str]:
     return None
 
 
-def _known_keys(key: str, overrides: Sequence[str], config_dir: Optional[str]) -> str:
+def _known_keys(key: str, overrides: Sequence[str], config_dir: Optional[str], config_name: str) -> str:
     """The keys next to ``key`` in the config composed without the override of ``key``."""
     try:
-        node: Any = load_config([o for o in overrides if o.lstrip("+~").partition("=")[0] != key], config_dir)
+        node: Any = load_config([o for o in overrides if o.lstrip("+~").partition("=")[0] != key], config_dir,
+                                config_name)
     except Exception:  # another override is bad too: name the top-level keys of the defaults
-        node = load_config([], config_dir)
+        node = load_config([], config_dir, config_name)
     parts, where = key.split(".")[:-1], ""
     for part in parts:
         if not isinstance(node, dict) or part not in node:
@@ -277,8 +372,8 @@ def _known_keys(key: str, overrides: Sequence[str], config_dir: Optional[str]) -
     return f"the keys of {where.rstrip('.') or 'the config'}: {', '.join(where + n for n in names)}"
 
 
-def input_error_line(err: BaseException, overrides: Sequence[str] = (),
-                     config_dir: Optional[str] = None) -> Optional[str]:
+def input_error_line(err: BaseException, overrides: Sequence[str] = (), config_dir: Optional[str] = None,
+                     config_name: str = "config") -> Optional[str]:
     """One line for a bad-input error (key, value, what is allowed), or None when ``err`` is not one."""
     from hydra.errors import ConfigCompositionException, MissingConfigException
 
@@ -296,7 +391,7 @@ def input_error_line(err: BaseException, overrides: Sequence[str] = (),
         key = re.search(r"Could not override '([^']+)'", str(err))
         if key:
             return (f"{key[1]}={_override_value(overrides, key[1])}: no such config key; "
-                    f"allowed: {_known_keys(key[1], overrides, config_dir)}")
+                    f"allowed: {_known_keys(key[1], overrides, config_dir, config_name)}")
         return first
     if isinstance(err, (InputError, DesignError, ConditionError)):  # ConfigError is a DesignError
         text = str(err)
@@ -315,12 +410,11 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     args, overrides = build_parser().parse_known_args(argv)
     verbose = args.verbose or "--verbose" in overrides or os.environ.get("HYDRA_FULL_ERROR") == "1"
     overrides = [o for o in overrides if o != "--verbose"]
+    if args.command == "solve":
+        return solve_main(overrides, args.out, args.config_dir, verbose)
     bad = [o for o in overrides if o.startswith("-")]
     if bad:
-        print(f"spirob-olr: error: unknown option(s) {bad}; config overrides look like key=value", file=sys.stderr)
-        return EXIT_BAD_INPUT
-    if args.command == "solve":
-        overrides = rewrite_aliases(overrides)
+        return _refuse_options(bad)
     try:
         cfg = load_config(overrides, args.config_dir)
         return args.func(args, cfg)

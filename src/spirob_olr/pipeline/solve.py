@@ -1,7 +1,9 @@
-"""Solve one task condition with CMA-ES and write what a user needs to run it."""
+"""Solve one task condition with CMA-ES and write what a user needs to run it; tabulate a sweep of solves."""
 
 from __future__ import annotations
 
+import csv
+import json
 import time
 from dataclasses import dataclass
 from pathlib import Path
@@ -9,6 +11,7 @@ from typing import Optional
 
 import matplotlib.pyplot as plt
 import numpy as np
+from omegaconf import OmegaConf
 
 from ..actuation import neutral_p, tendon_commands
 from ..optim import CMAESConfig, RefineResult, refine_cmaes
@@ -17,7 +20,8 @@ from ..verdict import judge_kept
 from ..viz import plot_rollout
 from .parallel import write_json_atomic
 
-__all__ = ["SolveResult", "solve_condition", "write_solution", "commands_at_rate"]
+__all__ = ["SolveResult", "solve_condition", "write_solution", "commands_at_rate", "SWEEP_FIELDS", "sweep_rows",
+           "write_sweep_summary"]
 
 
 @dataclass
@@ -89,3 +93,38 @@ def write_solution(problem: Problem, result: SolveResult, out: Path) -> dict:
     fig.savefig(out / "solve.png", dpi=110)
     plt.close(fig)
     return summary
+
+
+SWEEP_FIELDS = ("job", "overrides", "condition_id", "success", "evaluations", "best_cost", "dir")
+"""Columns of a solve sweep's summary: job number, its overrides (space-separated), the verified verdict,
+rollouts spent, best cost, and the job's output directory (null verdict and figures: the job wrote no
+solution.json, e.g. it failed)."""
+
+
+def sweep_rows(sweep_dir: Path, since: float = 0.0) -> list[dict]:
+    """One row (:data:`SWEEP_FIELDS`) per job directory of a Hydra sweep, in job order.
+
+    A job directory is a subdirectory of ``sweep_dir`` holding ``.hydra/overrides.yaml``; those written before
+    ``since`` (a time.time() stamp, s) belong to an earlier sweep into the same directory and are left out.
+    """
+    rows = []
+    for hydra_dir in Path(sweep_dir).glob("*/.hydra"):
+        if (hydra_dir / "overrides.yaml").stat().st_mtime < since:
+            continue
+        job_dir = hydra_dir.parent
+        solution = job_dir / "solution.json"
+        summary = json.loads(solution.read_text()) if solution.exists() else {}
+        rows.append({"job": int(OmegaConf.load(hydra_dir / "hydra.yaml").hydra.job.num),
+                     "overrides": " ".join(OmegaConf.load(hydra_dir / "overrides.yaml")),
+                     **{k: summary.get(k) for k in ("condition_id", "success", "evaluations", "best_cost")},
+                     "dir": str(job_dir)})
+    return sorted(rows, key=lambda row: row["job"])
+
+
+def write_sweep_summary(rows: list[dict], sweep_dir: Path) -> None:
+    """sweep_summary.json (strict JSON, a list of rows) and sweep_summary.csv (same columns) in ``sweep_dir``."""
+    write_json_atomic(Path(sweep_dir) / "sweep_summary.json", rows)
+    with open(Path(sweep_dir) / "sweep_summary.csv", "w", newline="") as f:
+        writer = csv.DictWriter(f, fieldnames=SWEEP_FIELDS)
+        writer.writeheader()
+        writer.writerows(rows)
