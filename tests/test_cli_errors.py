@@ -29,8 +29,8 @@ def no_engine(monkeypatch):
     (["object.x=0.2", "object.z=0.44"], ["object.x, object.z", "(0.2, 0.44)", "reach", "robot.length_m=0.46"]),
     (["object.x=0.0", "object.z=0.2"], ["(0.0, 0.2)", "overlaps the robot at rest"]),
     (["budget=-5"], ["optimizer.budget", "-5", "positive integer"]),
-    (["budget=abc"], ["optimizer.budget", "'abc'", "positive integer"]),
-    (["budget=2.5"], ["optimizer.budget", "2.5", "positive integer"]),
+    (["budget=abc"], ["optimizer.budget", "'abc'"]),  # a wrong type or not a positive integer
+    (["budget=2.5"], ["optimizer.budget", "2.5"]),
     (["object.x=abc"], ["object.x (solve.x_m)", "'abc'", "Float"]),
     (["setting=foo"], ["setting=foo", "unknown setting", "grasp, throw135, throw45, throw90"]),
     (["task=throw"], ["task=throw", "no such config key", "setting, settings"]),  # one vocabulary: settings

@@ -372,6 +372,16 @@ def _known_keys(key: str, overrides: Sequence[str], config_dir: Optional[str], c
     return f"the keys of {where.rstrip('.') or 'the config'}: {', '.join(where + n for n in names)}"
 
 
+def _wrong_type_line(key: str, text: str) -> Optional[str]:
+    """``key=value: wrong type ...`` from OmegaConf's conversion message in ``text``, or None."""
+    typed = re.search(r"Value '([^']*)' of type '(\w+)' could not be converted to (\w+)", text)
+    if not typed:
+        return None
+    alias = {v: k for k, v in SOLVE_ALIASES.items()}.get(key)
+    name = f"{alias} ({key})" if alias else key
+    return f"{name}={typed[1]!r}: wrong type {typed[2]}; allowed: a value of type {typed[3]}"
+
+
 def input_error_line(err: BaseException, overrides: Sequence[str] = (), config_dir: Optional[str] = None,
                      config_name: str = "config") -> Optional[str]:
     """One line for a bad-input error (key, value, what is allowed), or None when ``err`` is not one."""
@@ -392,16 +402,11 @@ def input_error_line(err: BaseException, overrides: Sequence[str] = (), config_d
         if key:
             return (f"{key[1]}={_override_value(overrides, key[1])}: no such config key; "
                     f"allowed: {_known_keys(key[1], overrides, config_dir, config_name)}")
-        return first
+        merged = re.search(r"Error merging override ([^=\s]+)=", str(err))  # a typed group refused the value
+        return (merged and _wrong_type_line(merged[1], str(err.__cause__))) or first
     if isinstance(err, (InputError, DesignError, ConditionError)):  # ConfigError is a DesignError
-        text = str(err)
-        typed = re.search(r"Value '([^']*)' of type '(\w+)' could not be converted to (\w+)", text)
-        key = re.search(r"full_key: (\S+)", text)
-        if typed and key:
-            alias = {v: k for k, v in SOLVE_ALIASES.items() if k != v}.get(key[1])
-            name = f"{alias} ({key[1]})" if alias else key[1]
-            return f"{name}={typed[1]!r}: wrong type {typed[2]}; allowed: a value of type {typed[3]}"
-        return " ".join(text.split())
+        key = re.search(r"full_key: (\S+)", str(err))
+        return (key and _wrong_type_line(key[1], str(err))) or " ".join(str(err).split())
     return None
 
 
