@@ -1,5 +1,9 @@
 # The 24-parameter search box (our choice; the paper gives none) and g(t)'s
 # phase transition width (normalized time).
+defaults:
+  - /schema/actuation@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 phase_width: 0.04
 bounds:
   b0: [0.0, 1.0]

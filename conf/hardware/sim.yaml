@@ -1,5 +1,9 @@
 # The hardware protocol (stage hardware_run, `spirob-olr hardware ...`) on the digital twin: MuJoCo
 # executes the exported 100 Hz files and its overhead camera films them over a cutting-mat grid.
+defaults:
+  - /schema/hardware@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 backend: sim          # sim (the twin) | dynamixel (see hardware/dynamixel.yaml)
 dry_run: false        # dynamixel: open no port, send nothing, log the ticks that would go out
 n_jobs: 2             # trials the stage runs in parallel (processes); rendering is single-threaded

@@ -1,4 +1,8 @@
 # Warm-start MLP xi (6) -> p (24) (the paper gives no architecture: our choice).
+defaults:
+  - /schema/model@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 hidden_sizes: [128, 128]
 activation: silu
 learning_rate: 0.003

@@ -1,4 +1,8 @@
 # The paper's object: a cylinder of radius 15 mm sliding on the table.
+defaults:
+  - /schema/object@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 radius_m: 0.015
 height_m: 0.03
 mass_kg: 0.02

@@ -1,4 +1,8 @@
 # Outcome-cost weights, fixed across experiments (our values; the paper gives none).
+defaults:
+  - /schema/objective@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 w_wrap: 1.0            # 1/rad, tip sweep A_wrap
 w_gap: 20.0            # 1/m, mean body-object distance A_gap
 w_dir: 50.0            # release direction term A_dir (a 5 deg error costs 2.8; 0.19 with the paper's 1 - cos)

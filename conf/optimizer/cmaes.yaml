@@ -1,4 +1,8 @@
 # CMA-ES in unit-box coordinates of the parameter box (C0 = I there).
+defaults:
+  - /schema/optimizer@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 name: cmaes
 sigma0: 0.2
 popsize: 16

@@ -1,6 +1,10 @@
 # The paper's protocol: 84 training and 500 test grasp positions; 10 training
 # and 100 test positions per throw direction. The paper gives no CMA-ES
 # budgets; ours are stated here.
+defaults:
+  - /schema/profile@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 name: paper
 settings: [grasp, throw135, throw45, throw90]
 grasp:

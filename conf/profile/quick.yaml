@@ -1,6 +1,10 @@
 # The newcomer's default: small but meaningful, sized to run in at most an hour on 2 cores
 # (measured: README). Success rates on tens of conditions have wide intervals; the reports give
 # each rate's Wilson 95 % interval. The paper's counts are in paper.yaml.
+defaults:
+  - /schema/profile@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 name: quick
 settings: [grasp, throw135, throw45, throw90]
 grasp:

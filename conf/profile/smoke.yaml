@@ -1,5 +1,9 @@
 # The whole pipeline in a few minutes on 2 cores (CI runs it). Tiny: proves
 # the plumbing, not the science. One throw setting.
+defaults:
+  - /schema/profile@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 name: smoke
 settings: [grasp, throw90]
 grasp:

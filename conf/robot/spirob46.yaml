@@ -1,5 +1,9 @@
 # Two-cable SpiRob from the public design tool's defaults (a ~ 4.95 mm,
 # b ~ 0.17): 0.46 m long, 84 mm base, 10 mm tip, 30 deg units -> 24 units.
+defaults:
+  - /schema/robot@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 length_m: 0.46
 base_width_m: 0.084
 tip_width_m: 0.010

@@ -1,3 +1,7 @@
+defaults:
+  - /schema/sim@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 timestep_s: 0.002           # chosen with benchmarks/timestep_sensitivity.py on the motor model (docs/decisions.md, 2026-12-16)
 integrator: implicitfast
 solver: Newton

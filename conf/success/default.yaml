@@ -1,4 +1,8 @@
 # Success tests (see spirob_olr.success). Grasp: enclosure + retention pushes.
+defaults:
+  - /schema/success@_here_  # the keys and types (spirob_olr.schema)
+  - _self_
+
 near_distance_m: 0.045
 min_coverage_deg: 240.0
 min_units_in_contact: 3
