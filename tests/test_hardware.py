@@ -11,9 +11,11 @@ import math
 import os
 import select
 import threading
+from pathlib import Path
 
 import numpy as np
 import pytest
+import yaml
 from hypothesis import given, settings
 from hypothesis import strategies as st
 
@@ -144,8 +146,11 @@ def test_zero_order_hold_holds_each_command_for_its_period():
                                         ({"dynamixel": {"ids": [1, 1]}}, "ids"),
                                         ({"tracker": {"fps": 3}}, "tracker.fps")])
 def test_bad_hardware_settings_are_named(bad, match):
+    hw = yaml.safe_load((Path(__file__).resolve().parents[1] / "params.yaml").read_text())["hardware"]
+    for key, value in bad.items():
+        hw[key] = {**hw[key], **value} if isinstance(value, dict) else value
     with pytest.raises(DesignError, match=match):
-        hardware_from_cfg({"hardware": bad})
+        hardware_from_cfg({"hardware": hw})
 
 
 # ---------------------------------------------------------------- re-verification (physics)

@@ -278,7 +278,7 @@ SECTIONS = {"trials": TrialPlan, "obstacle": ObstaclePlan, "export": ExportSpec,
 
 
 def hardware_from_cfg(cfg: Mapping[str, Any]) -> HardwareConfig:
-    """HardwareConfig from ``cfg["hardware"]`` (defaults where a key or the section is missing)."""
-    hw = dict(cfg.get("hardware") or {})
-    parts = {name: from_mapping(cls, hw.pop(name, None), f"hardware.{name}") for name, cls in SECTIONS.items()}
+    """HardwareConfig from ``cfg["hardware"]`` and every one of its subsections (the schema guarantees them)."""
+    hw = dict(cfg["hardware"])
+    parts = {name: from_mapping(cls, hw.pop(name), f"hardware.{name}") for name, cls in SECTIONS.items()}
     return from_mapping(HardwareConfig, {**hw, **parts}, "hardware")
