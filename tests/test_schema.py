@@ -6,6 +6,7 @@ import shutil
 from pathlib import Path
 
 import pytest
+import yaml
 from hydra import compose, initialize_config_dir
 from omegaconf import OmegaConf
 
@@ -33,8 +34,11 @@ def test_every_group_file_composes_onto_its_schema(group, option):
 
 
 def test_every_group_has_a_schema():
+    """Every group but those of Hydra instantiation specs (``_target_``: typed by their target's signature)."""
     groups = {p.name for p in CONF.iterdir() if p.is_dir()}
-    assert groups == set(GROUP_SCHEMAS)
+    specs = {g for g in groups if all("_target_" in (yaml.safe_load(f.read_text()) or {})
+                                      for f in (CONF / g).glob("*.yaml"))}
+    assert groups - specs == set(GROUP_SCHEMAS)
 
 
 def test_a_key_a_group_file_leaves_out_is_missing_and_named(tmp_path):
