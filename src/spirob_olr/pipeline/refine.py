@@ -1,4 +1,7 @@
-"""Refinement evaluation (paper Eq. nn_init): CMA-ES from m0 = p_hat, C0 = I on unseen conditions."""
+"""Refinement evaluation (paper Eq. nn_init): CMA-ES from m0 = the warm start, C0 = I on unseen conditions.
+
+The warm start is the paper's p_hat = f_theta(xi) or another start of ``pipeline.warmstart`` (``model.start``).
+"""
 
 from __future__ import annotations
 
@@ -20,11 +23,11 @@ def refine_conditions(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition
                       cost_overrides: Optional[Mapping[str, Any]] = None,
                       on_record: Optional[Callable[[dict], None]] = None, method: str = "cmaes",
                       method_options: Optional[Mapping[str, Any]] = None) -> list[dict]:
-    """Refine every condition of ``setting`` from its start ``starts[i]`` ((n, 24) raw p; the NN prediction).
+    """Refine every condition of ``setting`` from its start ``starts[i]`` ((n, 24) raw p; the warm start).
 
     Resumable (one JSON per condition in ``out_dir``); the budget is the
     setting's task profile ``refine_budget``. The start is evaluation 1 of
-    each run, so a record's ``start_success`` is the NN prediction executed
+    each run, so a record's ``start_success`` is the warm start executed
     directly, without refinement. ``method`` and ``method_options`` pick
     another refiner (see :func:`~spirob_olr.pipeline.jobs.refine_job`); the
     optimizer seeds are those of the CMA-ES run of the same setting, so
@@ -51,7 +54,8 @@ def refine_seed(cfg: Mapping[str, Any], setting: str, condition_id: str) -> int:
 
 
 def refine_summary(records: Sequence[dict]) -> dict[str, Any]:
-    """Deterministic metrics: refined success, evaluations to success, and the NN prediction alone."""
+    """Deterministic metrics: refined success, evaluations to success, and the start alone (``nn_direct_*``:
+    the warm start executed directly, whichever ``model.start`` it is)."""
     n = len(records)
     wins = np.array([r["evals_to_success"] for r in records if r["success"]], dtype=float)
     direct = np.array([r["start_success"] for r in records], dtype=bool)
