@@ -1,9 +1,11 @@
 # `spirob-olr solve`, a Hydra app: the pipeline's config plus what one solve adds. One condition of a
-# pipeline setting (`setting=throw45`), object start at (solve.x_m, solve.z_m), CMA-ES from the neutral start.
+# pipeline setting (`setting=throw45`), object start at (solve.x_m, solve.z_m), a refiner (`refiner=`, CMA-ES)
+# from the neutral start.
 # `--multirun` runs every job through the joblib launcher, one directory per job under solve.out, and
 # writes sweep_summary.csv / .json there at the end (callback below).
 defaults:
   - config
+  - refiner: cmaes    # conf/refiner/: cmaes, de, nelder_mead, spsa, turbo (ws_cmaes needs source solutions)
   - override hydra/launcher: joblib
   - _self_
 

@@ -5,13 +5,19 @@ every method by name in 6-D (cheap enough for TuRBO's GP) and check what the reg
 scale, the exact budget, determinism, stop-on-success and judge-only-the-best for every name alike.
 """
 
+import inspect
+from pathlib import Path
+
 import numpy as np
 import pytest
+from hydra.utils import get_method
 
 from boxes import D, SHIFT, X0, Box
 
 from spirob_olr.learn.nearest import nearest_expert, nearest_indices
+from spirob_olr.cli import load_config
 from spirob_olr.optim import REFINERS, method_options, refine
+from spirob_olr.optim.registry import refiner_config
 from spirob_olr.problem import FunctionProblem
 
 METHODS = sorted(REFINERS)
@@ -163,6 +169,26 @@ def test_method_options_list_each_methods_knobs():
     assert method_options("nelder_mead") == {}
     assert method_options("ws_cmaes")["source_x"] is True
     assert {"popsize", "max_train", "n_candidates"} <= set(method_options("turbo"))
+
+
+def test_refiner_configs_are_the_one_source_of_each_methods_options():
+    """conf/refiner/<method>.yaml names the function Hydra instantiates and every option's value; CMA-ES's
+    values (and the shared population) are conf/optimizer's, and a library default left in a target's
+    signature agrees with conf/."""
+    optimizer = load_config([], str(Path(__file__).resolve().parents[1] / "conf"))["optimizer"]
+    cmaes = refiner_config("cmaes")
+    assert {k: cmaes[k] for k in ("popsize", "stall_generations", "restart_kick", "restart_popsize_factor")} == {
+        k: optimizer[k] for k in ("popsize", "stall_generations", "restart_kick", "restart_popsize_factor")}
+    assert METHODS == ["cmaes", "de", "nelder_mead", "spsa", "turbo", "ws_cmaes"]
+    for method in METHODS:
+        spec = refiner_config(method)
+        assert spec["_partial_"] is True
+        params = inspect.signature(get_method(spec["_target_"])).parameters
+        for key, value in spec.items():
+            if not key.startswith("_"):
+                assert params[key].default in (inspect.Parameter.empty, value), (method, key)
+        if "popsize" in spec:
+            assert spec["popsize"] == optimizer["popsize"]
 
 
 def test_cmaes_options_reach_its_config():

@@ -147,7 +147,8 @@ def check_solve_inputs(cfg: dict[str, Any]):
     from .pipeline.settings import setting_of
 
     cfg = dict(cfg)
-    setting = cfg.pop("setting")  # solve's own key; the rest is the pipeline's config and its schema
+    setting = cfg.pop("setting")  # solve's own keys (setting, refiner); the rest is the pipeline's config
+    cfg.pop("refiner")
     if setting not in (cfg.get("settings") or {}):
         raise InputError(f"setting={setting}: unknown setting; allowed: {', '.join(cfg.get('settings') or {})}")
     budget = cfg.get("optimizer", {}).get("budget")
@@ -176,16 +177,18 @@ def check_solve_inputs(cfg: dict[str, Any]):
 
 
 def solve_and_report(cfg: dict[str, Any], out: Path) -> int:
-    """Solve the condition of ``cfg`` (conf/solve.yaml composed), write it into ``out``; returns the exit status."""
-    from .config import cmaes_from_cfg, problem_from_cfg
-    from .pipeline.solve import solve_condition, write_solution
+    """Solve the condition of ``cfg`` (conf/solve.yaml composed) with its ``refiner`` (conf/refiner, CMA-ES by
+    default; the common initial step is optimizer.sigma0), write it into ``out``; returns the exit status."""
+    from .config import problem_from_cfg
+    from .pipeline.solve import solve_with, write_solution
 
+    refiner = cfg["refiner"]
     cfg, condition = check_solve_inputs(cfg)
     engine = _engine(cfg)
     problem = problem_from_cfg(cfg, engine, condition)
     opt = cfg["optimizer"]
-    result = solve_condition(problem, cmaes_from_cfg(cfg), budget=opt["budget"], seed=cfg["seed"],
-                             stop_on_success=opt["stop_on_success"])
+    result = solve_with(problem, refiner, budget=opt["budget"], seed=cfg["seed"], scale=opt["sigma0"],
+                        stop_on_success=opt["stop_on_success"])
     summary = write_solution(problem, result, out)
     n = summary["evaluations"]
     if summary["success"]:

@@ -24,118 +24,126 @@ method's own step knob; the budget is spent in each method's own batches:
   best ``gamma`` fraction of ``source_x``). x0 alone, then generations of
   ``popsize``; ends early if the cmaes package's stop criteria fire.
 
-Method options (keyword arguments of :func:`refine` beyond the common ones):
-
-- cmaes: ``popsize`` (16), ``stall_generations`` (0 = never restart on a stall), ``restart_kick``
-  (0 = restart from x0), ``restart_popsize_factor`` (1; 2 = IPOP); see :class:`~spirob_olr.optim.cmaes.CMAESConfig`
-- de: ``popsize`` (16)
-- nelder_mead: none (``seed`` is unused: the method is deterministic)
-- spsa: ``alpha`` (0.602), ``gamma`` (0.101): Spall's gain exponents
-- turbo: ``popsize`` (16), ``n_candidates``, ``max_train``, ``success_tolerance``, ``failure_tolerance``,
-  ``length_min``, ``length_max`` (see :func:`~spirob_olr.optim.turbo.refine_turbo`)
-- ws_cmaes: ``source_x`` ((n, d) raw p of earlier tasks' solutions, e.g. the experts) and ``source_costs``
-  ((n,)) are required; ``popsize`` (16), ``gamma`` (0.1), ``alpha`` (0.1)
+Method options (keyword arguments of :func:`refine` beyond the common ones) and their values are
+config: ``conf/refiner/<method>.yaml``, one file per method with the ``_target_`` that Hydra
+instantiates (``_partial_``), so CMA-ES is built like every other method; CMA-ES's values (and the
+population of de, turbo and ws_cmaes) are those of ``conf/optimizer/cmaes.yaml``. Keyword arguments of
+:func:`refine` override them; run-time data (WS-CMA-ES's ``source_x`` (n, d) raw p and ``source_costs``
+(n,)) is passed there too. ``spirob-olr solve refiner=de`` picks one for a solve.
 """
 
 from __future__ import annotations
 
+import functools
 import inspect
-from collections.abc import Callable
+from collections.abc import Mapping
+from pathlib import Path
+from typing import Any
 
 import numpy as np
 
 from ..problem import Problem
 from .base import RefineResult
-from .baselines import _check_scale, refine_de, refine_nelder_mead, refine_spsa, refine_ws_cmaes
+from .baselines import _check_scale, refine_ws_cmaes
 from .cmaes import CMAESConfig, refine_cmaes
-from .turbo import refine_turbo
 
-__all__ = ["REFINERS", "check_method", "method_options", "refine"]
+__all__ = ["REFINERS", "REFINER_CONF", "check_method", "method_options", "refiner_config", "refine",
+           "refine_with", "cmaes_refiner", "ws_cmaes_refiner"]
 
 COMMON = ("problem", "x0", "budget", "seed", "scale", "stop_on_success", "judge_every", "desc")
+REFINER_CONF = Path(__file__).resolve().parents[3] / "conf"
+"""The repository's conf/ (editable installs); its refiner group holds one config per method."""
+REFINERS = tuple(sorted(p.stem for p in (REFINER_CONF / "refiner").glob("*.yaml")))
+"""The method names: the files of conf/refiner/."""
 
 
-def _cmaes(problem, x0, budget, seed, scale, stop_on_success, judge_every, desc, *, popsize: int = 16,
-           stall_generations: int = 0, restart_kick: float = 0.0, restart_popsize_factor: float = 1.0) -> RefineResult:
+def cmaes_refiner(problem: Problem, x0: np.ndarray, budget: int, seed: int, *, scale: float, popsize: int,
+                  stall_generations: int, restart_kick: float, restart_popsize_factor: float,
+                  stop_on_success: bool = False, judge_every: bool = True, desc: str = "CMA-ES") -> RefineResult:
+    """CMA-ES with sigma0 = ``scale`` (:class:`~spirob_olr.optim.cmaes.CMAESConfig` for the other options)."""
     config = CMAESConfig(sigma0=scale, popsize=popsize, stall_generations=stall_generations, restart_kick=restart_kick,
                          restart_popsize_factor=restart_popsize_factor)
-    return refine_cmaes(problem, x0, budget, seed, config=config, stop_on_success=stop_on_success,
-                        desc=desc or "CMA-ES", judge_every=judge_every)
+    return refine_cmaes(problem, x0, budget, seed, config, stop_on_success, desc, judge_every)
 
 
-def _de(problem, x0, budget, seed, scale, stop_on_success, judge_every, desc, *, popsize: int = 16) -> RefineResult:
-    return refine_de(problem, x0, budget, seed, scale=scale, popsize=popsize, stop_on_success=stop_on_success,
-                     desc=desc or "DE", judge_every=judge_every)
-
-
-def _nelder_mead(problem, x0, budget, seed, scale, stop_on_success, judge_every, desc) -> RefineResult:
-    return refine_nelder_mead(problem, x0, budget, seed, scale=scale, stop_on_success=stop_on_success,
-                              desc=desc or "Nelder-Mead", judge_every=judge_every)
-
-
-def _spsa(problem, x0, budget, seed, scale, stop_on_success, judge_every, desc, *, alpha: float = 0.602,
-          gamma: float = 0.101) -> RefineResult:
-    return refine_spsa(problem, x0, budget, seed, scale=scale, stop_on_success=stop_on_success, desc=desc or "SPSA",
-                       alpha=alpha, gamma=gamma, judge_every=judge_every)
-
-
-def _turbo(problem, x0, budget, seed, scale, stop_on_success, judge_every, desc, **options) -> RefineResult:
-    return refine_turbo(problem, x0, budget, seed, scale=scale, stop_on_success=stop_on_success, desc=desc or "TuRBO-1",
-                        judge_every=judge_every, **options)
-
-
-# refine_turbo's own keywords are the adapter's options (one place to keep them)
-_turbo.__signature__ = inspect.Signature(
-    [inspect.Parameter(n, inspect.Parameter.POSITIONAL_OR_KEYWORD) for n in COMMON]
-    + [p.replace(kind=inspect.Parameter.KEYWORD_ONLY) for n, p in inspect.signature(refine_turbo).parameters.items()
-       if n not in COMMON])
-
-
-def _ws_cmaes(problem, x0, budget, seed, scale, stop_on_success, judge_every, desc, *, source_x: np.ndarray,
-              source_costs: np.ndarray, popsize: int = 16, gamma: float = 0.1, alpha: float = 0.1) -> RefineResult:
+def ws_cmaes_refiner(problem: Problem, x0: np.ndarray, budget: int, seed: int, *, scale: float, source_x: np.ndarray,
+                     source_costs: np.ndarray, popsize: int, gamma: float, alpha: float, stop_on_success: bool = False,
+                     judge_every: bool = True, desc: str = "WS-CMA-ES") -> RefineResult:
+    """WS-CMA-ES; ``scale`` is validated by :func:`refine` but not used (the sources set the first steps)."""
     return refine_ws_cmaes(problem, x0, budget, seed, source_x=source_x, source_costs=source_costs, popsize=popsize,
-                           gamma=gamma, alpha=alpha, stop_on_success=stop_on_success, desc=desc or "WS-CMA-ES",
+                           gamma=gamma, alpha=alpha, stop_on_success=stop_on_success, desc=desc,
                            judge_every=judge_every)
 
 
-REFINERS: dict[str, Callable[..., RefineResult]] = {
-    "cmaes": _cmaes,
-    "de": _de,
-    "nelder_mead": _nelder_mead,
-    "spsa": _spsa,
-    "turbo": _turbo,
-    "ws_cmaes": _ws_cmaes,
-}
-"""Name -> adapter ``(problem, x0, budget, seed, scale, stop_on_success, judge_every, desc, **options)``."""
-
-
 def check_method(method: str) -> None:
-    """ValueError naming ``method`` and the known ones unless it is a key of :data:`REFINERS`."""
+    """ValueError naming ``method`` and the known ones unless it is one of :data:`REFINERS`."""
     if method not in REFINERS:
-        raise ValueError(f"unknown optimizer method {method!r}; known: {', '.join(sorted(REFINERS))}")
+        raise ValueError(f"unknown optimizer method {method!r}; known: {', '.join(REFINERS)}")
+
+
+@functools.lru_cache(maxsize=None)
+def _composed_refiner(method: str) -> tuple[tuple[str, Any], ...]:
+    from hydra import compose, initialize_config_dir
+    from hydra.core.global_hydra import GlobalHydra
+    from omegaconf import OmegaConf
+
+    overrides = [f"+refiner={method}"]  # composed with the whole config: CMA-ES's values are the optimizer's
+    if GlobalHydra.instance().is_initialized():  # inside a Hydra app, whose search path holds conf/
+        cfg = compose(config_name="config", overrides=overrides)
+    else:
+        with initialize_config_dir(config_dir=str(REFINER_CONF), version_base="1.3"):
+            cfg = compose(config_name="config", overrides=overrides)
+    return tuple(OmegaConf.to_container(cfg.refiner, resolve=True).items())
+
+
+def refiner_config(method: str) -> dict[str, Any]:
+    """``conf/refiner/<method>.yaml`` composed and resolved: ``_target_``, ``_partial_`` and the options."""
+    check_method(method)
+    return dict(_composed_refiner(method))
+
+
+def _accepted(spec: Mapping[str, Any], given: Mapping[str, Any] = ()) -> dict[str, bool]:
+    """The options the ``_target_`` of ``spec`` accepts beyond the common arguments: name -> required (set
+    neither in ``spec`` nor in ``given``, and without a default)."""
+    from hydra.utils import get_method
+
+    params = inspect.signature(get_method(spec["_target_"])).parameters
+    return {n: p.default is inspect.Parameter.empty and n not in spec and n not in given
+            for n, p in params.items() if n not in COMMON}
 
 
 def method_options(method: str) -> dict[str, bool]:
-    """The options ``method`` accepts beyond the common arguments: name -> required (no default)."""
-    check_method(method)
-    params = inspect.signature(REFINERS[method]).parameters
-    return {n: p.default is inspect.Parameter.empty for n, p in params.items() if n not in COMMON}
+    """The options ``method`` accepts beyond the common arguments: name -> required (not set in conf/)."""
+    return _accepted(refiner_config(method))
 
 
-def _check_options(method: str, options: dict) -> None:
-    accepted = method_options(method)
+def refine_with(spec: Mapping[str, Any], problem: Problem, x0: np.ndarray, budget: int, seed: int, scale: float,
+                stop_on_success: bool, judge_every: bool = True, desc: str = "", name: str = "",
+                **options) -> RefineResult:
+    """Refine with the refiner config ``spec`` (a ``conf/refiner`` node: ``_target_``, ``_partial_``, options);
+    ``options`` override its values. The other arguments are :func:`refine`'s; ``name`` labels errors."""
+    from hydra.utils import instantiate
+
+    name = name or spec["_target_"]
+    accepted = _accepted(spec, options)
     unknown = sorted(set(options) - set(accepted))
     if unknown:
-        raise ValueError(f"optimizer method {method!r} got unknown option(s) {', '.join(unknown)}; "
+        raise ValueError(f"optimizer method {name!r} got unknown option(s) {', '.join(unknown)}; "
                          f"it accepts: {', '.join(accepted) or 'none'}")
-    missing = [n for n, required in accepted.items() if required and n not in options]
+    missing = [n for n, required in accepted.items() if required]
     if missing:
-        raise ValueError(f"optimizer method {method!r} needs option(s) {', '.join(missing)}")
+        raise ValueError(f"optimizer method {name!r} needs option(s) {', '.join(missing)}")
+    _check_scale(scale)
+    # the configured options through instantiate (a functools.partial of the target); the given ones, arrays
+    # included (OmegaConf, which instantiate uses, holds no arrays), at the call
+    refiner = instantiate({k: v for k, v in spec.items() if k not in options})
+    return refiner(problem, x0, budget, seed, scale=scale, stop_on_success=stop_on_success, judge_every=judge_every,
+                   **({"desc": desc} if desc else {}), **options)
 
 
 def refine(method: str, problem: Problem, x0: np.ndarray, budget: int, seed: int, scale: float,
            stop_on_success: bool, judge_every: bool = True, desc: str = "", **method_options) -> RefineResult:
-    """Refine from ``x0`` ((d,) raw p) with the refiner named ``method`` (a key of :data:`REFINERS`).
+    """Refine from ``x0`` ((d,) raw p) with the refiner named ``method`` (one of :data:`REFINERS`).
 
     Args:
         budget: rollouts at most, x0 included (evaluation 1).
@@ -145,10 +153,8 @@ def refine(method: str, problem: Problem, x0: np.ndarray, budget: int, seed: int
         stop_on_success: stop at the first candidate passing the success test.
         judge_every: False judges only the start and the final best.
         desc: progress-bar label (default: the method's name).
-        method_options: the method's own options (module docstring);
-            unknown or missing ones raise ValueError naming them.
+        method_options: the method's own options, over its ``conf/refiner``
+            values (module docstring); unknown or missing ones raise ValueError naming them.
     """
-    check_method(method)
-    _check_scale(scale)
-    _check_options(method, method_options)
-    return REFINERS[method](problem, x0, budget, seed, scale, stop_on_success, judge_every, desc, **method_options)
+    return refine_with(refiner_config(method), problem, x0, budget, seed, scale, stop_on_success, judge_every, desc,
+                       name=method, **method_options)
