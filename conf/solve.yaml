@@ -10,6 +10,7 @@ defaults:
   - _self_
 
 setting: grasp        # a key of `settings` in config.yaml: grasp, throw135, throw45, throw90
+warm_start: null      # a trained warm start (models/warmstart): start from its model.start proposal, not neutral
 
 hydra:
   job:

@@ -1,5 +1,6 @@
-"""`spirob-olr solve --multirun`: Hydra's sweep grammar, the joblib launcher, one directory per job and a
-summary row per job; a bad job stops the whole sweep before any work."""
+"""`spirob-olr solve` as a Hydra app: `--multirun` sweeps (Hydra's grammar, the joblib launcher, one directory
+and one summary row per job; a bad job stops the whole sweep before any work), the pipeline's setting names,
+and the trained warm start as the start point."""
 
 import csv
 import json
@@ -7,6 +8,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -69,3 +71,19 @@ def test_setting_names_one_of_the_pipelines_task_settings():
     assert (throw.object_x_m, throw.object_z_m) == (0.05, 0.3)
     _, grasp = check_solve_inputs(load_config([], str(ROOT / "conf"), "solve"))
     assert not grasp.is_throw
+
+
+@pytest.mark.skipif(not (ROOT / "models" / "warmstart" / "weights.safetensors").is_file(), reason="no trained model")
+def test_warm_start_starts_from_the_models_proposal(tmp_path):
+    """With one rollout the kept p is the start: the MLP's proposal for the condition, not the neutral p."""
+    from spirob_olr.actuation import neutral_p
+    from spirob_olr.pipeline.warmstart import load_warm_start
+
+    run = _solve("--out", str(tmp_path), "warm_start=models/warmstart", "model.start=mlp", "budget=1",
+                 "parallel.nthread=2")
+    assert run.returncode in (0, EXIT_NO_SUCCESS), run.stderr[-3000:]
+    p = json.loads((tmp_path / "solution.json").read_text())["p"]
+    _, condition = check_solve_inputs(load_config([], str(ROOT / "conf"), "solve"))
+    proposal = load_warm_start(ROOT / "models" / "warmstart").propose([condition], "mlp")[0]
+    np.testing.assert_allclose(p, proposal, rtol=1e-6)
+    assert not np.allclose(p, neutral_p())

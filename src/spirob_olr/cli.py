@@ -147,8 +147,9 @@ def check_solve_inputs(cfg: dict[str, Any]):
     from .pipeline.settings import setting_of
 
     cfg = dict(cfg)
-    setting = cfg.pop("setting")  # solve's own keys (setting, refiner); the rest is the pipeline's config
+    setting = cfg.pop("setting")  # solve's own keys (setting, refiner, warm_start); the rest is the pipeline's
     cfg.pop("refiner")
+    warm_start = cfg.pop("warm_start")
     if setting not in (cfg.get("settings") or {}):
         raise InputError(f"setting={setting}: unknown setting; allowed: {', '.join(cfg.get('settings') or {})}")
     budget = cfg.get("optimizer", {}).get("budget")
@@ -170,25 +171,47 @@ def check_solve_inputs(cfg: dict[str, Any]):
     if overlaps_rest_pose(scene.design.units(), x, z, scene.object.radius_m):
         raise InputError(f"object.x, object.z (solve.x_m, solve.z_m)=({x}, {z}) m: the object overlaps the "
                          f"robot at rest; allowed: at least its radius + 5 mm clear of the body")
+    if warm_start is not None:
+        _check_warm_start(Path(warm_start), cfg["model"]["start"])
     spec = setting_of(cfg, setting)  # names a bad direction or v_min as settings.<setting>.<key>
     if spec["task"] == "grasp":
         return cfg, TaskCondition.grasp(x, z)
     return cfg, TaskCondition.throw(x, z, spec["direction_deg"], spec["v_min_mps"])
 
 
+def _check_warm_start(model_dir: Path, kind: str) -> None:
+    """InputError unless ``model_dir`` holds what warm start ``kind`` (model.start) needs."""
+    from .learn import START_KINDS
+    from .learn.model import WEIGHTS_FILE
+    from .pipeline.warmstart import PAIRS_FILE
+
+    if kind not in START_KINDS:
+        raise InputError(f"model.start={kind}: unknown warm start; allowed: {', '.join(START_KINDS)}")
+    needs = {"mlp": WEIGHTS_FILE, "nearest": PAIRS_FILE, "nearest_mirror": PAIRS_FILE}.get(kind, WEIGHTS_FILE)
+    if not (model_dir / needs).is_file():
+        raise InputError(f"warm_start={model_dir}: no {needs} there for model.start={kind}; allowed: a directory "
+                         f"written by the train_warmstart stage (models/warmstart)")
+
+
 def solve_and_report(cfg: dict[str, Any], out: Path) -> int:
     """Solve the condition of ``cfg`` (conf/solve.yaml composed) with its ``refiner`` (conf/refiner, CMA-ES by
-    default; the common initial step is optimizer.sigma0), write it into ``out``; returns the exit status."""
+    default; the common initial step is optimizer.sigma0) from the neutral p, or with ``warm_start`` (a trained
+    model directory) from its ``model.start`` proposal; write it into ``out``; returns the exit status."""
     from .config import problem_from_cfg
     from .pipeline.solve import solve_with, write_solution
 
-    refiner = cfg["refiner"]
+    refiner, warm_start = cfg["refiner"], cfg["warm_start"]
     cfg, condition = check_solve_inputs(cfg)
     engine = _engine(cfg)
     problem = problem_from_cfg(cfg, engine, condition)
+    x0 = None  # the neutral start
+    if warm_start is not None:
+        from .pipeline.warmstart import load_warm_start
+
+        x0 = load_warm_start(warm_start).propose([condition], cfg["model"]["start"])[0]
     opt = cfg["optimizer"]
     result = solve_with(problem, refiner, budget=opt["budget"], seed=cfg["seed"], scale=opt["sigma0"],
-                        stop_on_success=opt["stop_on_success"])
+                        stop_on_success=opt["stop_on_success"], x0=x0)
     summary = write_solution(problem, result, out)
     n = summary["evaluations"]
     if summary["success"]:
