@@ -83,3 +83,20 @@ def test_no_verified_success_exits_3_and_writes_strict_json(tmp_path):
     assert summary["release_speed_mps"] is None and summary["direction_error_deg"] is None
     assert summary["hold_fraction"] is None and summary["evals_to_success"] is None
     assert "NaN" not in text
+
+
+def test_simulate_holds_each_file_command_until_the_next(tmp_path):
+    """`simulate --commands` holds every CSV sample up to the next one (the export's zero-order hold)."""
+    import argparse
+
+    import numpy as np
+
+    path = tmp_path / "commands.csv"
+    path.write_text("t,u_L,u_R\n0,0,0\n0.01,1,0\n0.02,0.5,0.5\n")
+    u = cli._read_commands(argparse.Namespace(commands=str(path), constant=None), nstep=30, dt=0.001)
+    assert u.shape == (30, 2)
+    np.testing.assert_array_equal(u[:10], 0.0)
+    np.testing.assert_array_equal(u[10:20], [[1.0, 0.0]] * 10)
+    np.testing.assert_array_equal(u[20:], [[0.5, 0.5]] * 10)
+    path.write_text("t,u_L,u_R\n0,0,0\n0,1,0\n")
+    assert main(["simulate", "--commands", str(path), "--horizon", "0.01"]) == EXIT_BAD_INPUT  # times must increase
