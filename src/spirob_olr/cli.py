@@ -269,7 +269,7 @@ def _refuse_options(options: Sequence[str]) -> int:
 
 def _is_hydra_override(item: str) -> bool:
     key = item.lstrip("+~").partition("=")[0]
-    return key == "hydra" or key.startswith(("hydra.", "hydra/", "override "))
+    return key == "hydra" or key.startswith(("hydra.", "hydra/"))
 
 
 def solve_jobs(overrides: Sequence[str], multirun: bool) -> list[list[str]]:
@@ -301,12 +301,8 @@ def solve_main(hydra_args: Sequence[str], out: Optional[str], config_dir: Option
         try:
             for job in solve_jobs(overrides, flags.multirun or "hydra.mode=MULTIRUN" in overrides):
                 check_solve_inputs(load_config(job, str(conf), "solve"))
-        except Exception as err:  # bad input: one line, unless asked for the traceback
-            line = input_error_line(err, job, str(conf), "solve")
-            if line is None or verbose:
-                raise
-            print(f"spirob-olr: error: {line}", file=sys.stderr)
-            return EXIT_BAD_INPUT
+        except Exception as err:
+            return _bad_input(err, verbose, job, str(conf), "solve")
     app = hydra.main(config_path=str(conf), config_name="solve", version_base="1.3")(solve_job)
     given = set(flags.overrides)
     saved, sys.argv = sys.argv, ["spirob-olr solve", *[a for a in hydra_args if a not in given], *overrides]
@@ -436,6 +432,16 @@ def input_error_line(err: BaseException, overrides: Sequence[str] = (), config_d
     return None
 
 
+def _bad_input(err: Exception, verbose: bool, overrides: Sequence[str], config_dir: Optional[str],
+               config_name: str = "config") -> int:
+    """Bad input: print one line and return exit status 2; re-raise anything else, or anything with ``verbose``."""
+    line = input_error_line(err, overrides, config_dir, config_name)
+    if line is None or verbose:
+        raise err
+    print(f"spirob-olr: error: {line}", file=sys.stderr)
+    return EXIT_BAD_INPUT
+
+
 def main(argv: Optional[Sequence[str]] = None) -> int:
     """Run the command; returns its exit status (see the module docstring)."""
     args, overrides = build_parser().parse_known_args(argv)
@@ -449,12 +455,8 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     try:
         cfg = load_config(overrides, args.config_dir)
         return args.func(args, cfg)
-    except Exception as err:  # bad input: one line, unless asked for the traceback
-        line = input_error_line(err, overrides, args.config_dir)
-        if line is None or verbose:
-            raise
-        print(f"spirob-olr: error: {line}", file=sys.stderr)
-        return EXIT_BAD_INPUT
+    except Exception as err:
+        return _bad_input(err, verbose, overrides, args.config_dir)
 
 
 if __name__ == "__main__":
