@@ -118,7 +118,7 @@ model:
   seed: 0
   mirror_augment: true
   successes_only: true
-  start: mlp
+  start: nearest
 profile:
   name: quick
   settings:

@@ -13,4 +13,4 @@ val_fraction: 0.15
 seed: 0
 mirror_augment: true   # add mirror images of the training pairs (exact symmetry)
 successes_only: true   # train on verified expert successes only (false: every expert, the paper's D)
-start: mlp             # warm start of refine_eval: mlp (the paper's) | nearest | nearest_mirror | neutral
+start: nearest         # refine_eval's warm start (docs/decisions.md, 2026-12-16): nearest | mlp | nearest_mirror | neutral
