@@ -180,9 +180,11 @@ def targets(rows: list[dict]) -> list[str]:
         if start in ("neutral", "random") or neutral is None:
             continue
         ratio = r["median_rollouts"] / neutral["median_rollouts"]
+        speed = ("n/a: the neutral start solved none" if np.isnan(neutral["median_rollouts"]) else
+                 "met" if ratio <= 0.7 else "not met")
         floor = 0.7 if setting == "grasp" else 0.3
         line = (f"{setting} / {start}: median rollouts {r['median_rollouts']:.0f} vs neutral "
-                f"{neutral['median_rollouts']:.0f} (x{ratio:.2f}; target <= 0.7: {'met' if ratio <= 0.7 else 'not met'})"
+                f"{neutral['median_rollouts']:.0f} (x{ratio:.2f}; target <= 0.7: {speed})"
                 f"; refined {r['refined_success']} vs neutral {neutral['refined_success']} (target >=: "
                 f"{'met' if r['refined_rate'] >= neutral['refined_rate'] else 'not met'}); direct "
                 f"{r['direct_success']} (target >= {floor:.0%}: {'met' if r['direct_rate'] >= floor else 'not met'})")
