@@ -128,3 +128,22 @@ def test_start_ablations_refine_from_their_warm_start_and_cost_ablations_from_th
         assert rec["evaluations"] <= 2
     with pytest.raises(ValueError, match="pass warm_start"):
         run_ablation(cfg, "grasp", "mlp_start", conditions, configured, tmp_path / "x")
+
+
+def test_the_mlp_cmaes_baseline_is_cmaes_from_the_mlp_start(model_dir, tmp_path):
+    """The paper's CMA-ES + NN row as a baseline: the same record as refine_conditions from the MLP's p_hat."""
+    import copy
+
+    from spirob_olr.pipeline.checks import check_config
+    from spirob_olr.pipeline.comparisons import run_baseline
+    from spirob_olr.pipeline.refine import refine_conditions
+
+    cfg = copy.deepcopy(check_config(load_config(["profile=smoke"], str(ROOT / "conf"))))
+    cfg["profile"]["grasp"]["refine_budget"] = 2
+    ws = load_warm_start(model_dir[0])
+    conditions = [TaskCondition.grasp(-0.12, 0.15)]
+    p_hat = ws.propose(conditions, "mlp")
+    base = run_baseline(cfg, "grasp", "mlp_cmaes", conditions, p_hat, model_dir[2], tmp_path / "b")[0]
+    ref = refine_conditions(cfg, conditions, p_hat, tmp_path / "r", "grasp")[0]
+    assert {k: v for k, v in base.items() if k not in ("wall_time_s", "checksum")} == \
+        {k: v for k, v in ref.items() if k not in ("wall_time_s", "checksum")}

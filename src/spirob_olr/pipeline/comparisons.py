@@ -2,9 +2,12 @@
 
 Every baseline gets what CMA-ES + NN gets in ``refine_eval``: the same test
 conditions, the same start (the NN prediction), budget, initial scale and
-paired optimizer seeds, so only the refiner differs. Two starts beyond the
-paper: ``nearest_cmaes`` (the nearest training condition's expert p, then
-CMA-ES) and ``ws_cmaes`` (WS-CMA-ES warm-started from the expert solutions).
+paired optimizer seeds, so only the refiner differs. ``mlp_cmaes`` is the
+paper's CMA-ES + NN itself (CMA-ES from the MLP's p_hat), the row to compare
+with when ``refine_eval`` starts elsewhere (``model.start``). Two starts
+beyond the paper: ``nearest_cmaes`` (the nearest training condition's expert
+p, then CMA-ES) and ``ws_cmaes`` (WS-CMA-ES warm-started from the expert
+solutions).
 
 Ablations (grasp): ``no_wrap`` (w_wrap = 0) and ``no_gap`` (w_gap = 0)
 refine the ablated cost from the configured warm start (``model.start``) and
@@ -29,7 +32,7 @@ from .warmstart import WarmStart
 
 __all__ = ["BASELINES", "ABLATIONS", "START_ABLATIONS", "run_baseline", "run_ablation", "random_starts"]
 
-BASELINES = ("de", "spsa", "turbo", "nelder_mead", "ws_cmaes", "nearest_cmaes")
+BASELINES = ("de", "spsa", "turbo", "nelder_mead", "ws_cmaes", "nearest_cmaes", "mlp_cmaes")
 ABLATIONS = {"no_wrap": {"w_wrap": 0.0}, "no_gap": {"w_gap": 0.0}, "no_nn": {}, "mlp_start": {},
              "nearest_start": {}, "nearest_mirror_start": {}}
 """Ablation name -> objective weight overrides."""
@@ -54,6 +57,8 @@ def run_baseline(cfg: Mapping[str, Any], setting: str, method: str, conditions: 
     starts, refiner, options = np.asarray(nn_starts, dtype=float), method, {}
     if method == "nearest_cmaes":
         starts = nearest_expert(xi_train, p_train, np.stack([c.xi for c in conditions]))
+        refiner = "cmaes"
+    elif method == "mlp_cmaes":
         refiner = "cmaes"
     elif method == "ws_cmaes":  # source solutions: the experts of this setting (same tau, direction, v_min)
         same = np.all(np.isclose(xi_train[:, 2:], conditions[0].xi[2:]), axis=1)
