@@ -19,7 +19,7 @@ from ..config import cmaes_from_cfg, problem_from_cfg, scene_from_cfg
 from ..optim import refine_cmaes
 from ..optim.registry import method_options as registry_options
 from ..optim.registry import refine
-from .parallel import cached_engine
+from ..sim.cache import cached_engine
 
 __all__ = ["refine_job", "condition_seed", "identity_seed", "result_config", "RESULT_SECTIONS"]
 

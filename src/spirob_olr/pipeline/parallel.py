@@ -29,7 +29,6 @@ import functools
 import hashlib
 import json
 import logging
-import math
 import os
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Optional, Sequence
@@ -37,8 +36,10 @@ from typing import Any, Callable, Iterator, Mapping, Optional, Sequence
 from joblib import Parallel, delayed, parallel_config
 from tqdm.auto import tqdm
 
+from ..jsonio import jsonable, write_json_atomic
 from ..optim.base import progress_enabled
 from ..progress import ProgressLog
+from ..sim.cache import cached_engine
 
 __all__ = ["fingerprint", "jsonable", "run_conditions", "write_json_atomic", "read_records", "read_record",
            "record_checksum", "RecordError", "joblib_backend", "cached_engine", "source_fingerprint"]
@@ -71,31 +72,6 @@ def source_fingerprint() -> str:
         digest.update(str(path.relative_to(package)).encode())
         digest.update(path.read_bytes())
     return digest.hexdigest()[:16]
-
-
-def jsonable(data: Any) -> Any:
-    """``data`` with NaN / inf floats replaced by None (strict JSON), recursively."""
-    if isinstance(data, float):
-        return data if math.isfinite(data) else None
-    if isinstance(data, dict):
-        return {k: jsonable(v) for k, v in data.items()}
-    if isinstance(data, (list, tuple)):
-        return [jsonable(v) for v in data]
-    return data
-
-
-def write_json_atomic(path: Path, data: Any, indent: Optional[int] = 2) -> None:
-    """Write ``data`` (made strict-JSON by :func:`jsonable`) so that a reader never sees a partial file.
-
-    ``indent=None`` writes one compact line (the per-condition records: they are committed to git, in numbers).
-    """
-    path = Path(path)
-    path.parent.mkdir(parents=True, exist_ok=True)
-    tmp = path.with_suffix(path.suffix + f".tmp{os.getpid()}")
-    separators = None if indent is not None else (",", ":")
-    tmp.write_text(json.dumps(jsonable(data), indent=indent, sort_keys=True, allow_nan=False,
-                              separators=separators) + "\n")
-    os.replace(tmp, path)
 
 
 class RecordError(ValueError):
@@ -255,11 +231,3 @@ def run_conditions(
                 progress.update(success=bool(record.get("success")))
     bar.close()
     return [done[cid] for cid, _ in items]
-
-
-@functools.lru_cache(maxsize=4)
-def cached_engine(scene, nthread: int):
-    """One RolloutEngine per scene and thread count per worker process."""
-    from ..sim.engine import RolloutEngine
-
-    return RolloutEngine(scene, nthread=nthread)
