@@ -143,6 +143,7 @@ profile:
   expert_stop_on_success: true
   baselines:
     methods:
+    - mlp_cmaes
     - de
     - spsa
     - turbo
@@ -154,6 +155,8 @@ profile:
     n_test: 4
   ablations:
     names:
+    - mlp_start
+    - nearest_mirror_start
     - no_wrap
     - no_gap
     - no_nn

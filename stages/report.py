@@ -83,7 +83,8 @@ def report(cfg: dict) -> None:
         texts["grasp"] = grasp_report(
             cfg["profile"]["name"], conditions, read_json(metrics / "experts" / "grasp.json"), warmstart,
             read_json(metrics / "refine" / "grasp.json"),
-            {"refine": read_json(timing / "refine" / "grasp.json"), "warmstart": train_timing}, budgets, verify)
+            {"refine": read_json(timing / "refine" / "grasp.json"), "warmstart": train_timing}, budgets, verify,
+            cfg["model"]["start"])
         texts["grasp"] += figures_section("grasp", paths, ["grasp"])
     throws = [n for n in settings if cfg["settings"][n]["task"] == "throw"]
     if throws:
@@ -92,7 +93,7 @@ def report(cfg: dict) -> None:
             cfg["profile"]["name"], {n: cfg["settings"][n] for n in throws}, conditions,
             per_setting("experts", throws), warmstart, with_medians(per_setting("refine", throws)),
             {"refine": per_setting("refine", throws, timing), "warmstart": train_timing}, budgets, verify,
-            cfg["objective"]["speed_hinge"], cfg["objective"]["direction_angle"])
+            cfg["objective"]["speed_hinge"], cfg["objective"]["direction_angle"], cfg["model"]["start"])
         texts["throw"] += figures_section("throw", paths, throws)
     def summary(recs):
         return {**refine_summary(recs), **timing_summary(recs)}
@@ -100,7 +101,8 @@ def report(cfg: dict) -> None:
     texts["comparisons"] = comparisons_report(
         prof["name"], {s: {m: summary(r) for m, r in by.items()} for s, by in compared.items()},
         {name: summary(r) for name, r in ablated.items()},
-        {s: prof[cfg["settings"][s]["task"]]["refine_budget"] for s in settings}, train_timing.get("train_time_s"))
+        {s: prof[cfg["settings"][s]["task"]]["refine_budget"] for s in settings}, train_timing.get("train_time_s"),
+        cfg["model"]["start"])
     texts["comparisons"] += figures_section("comparisons", paths, [])
     header = provenance_header(ROOT, cfg, "report")  # config, code, and whether the inputs were stale
     (ROOT / "reports" / "comparisons.md").write_text(stamp(texts["comparisons"], header))

@@ -8,7 +8,7 @@ from typing import Any, Mapping, Optional
 
 from ..actuation import PARAM_LAYOUT
 
-__all__ = ["PAPER", "PAPER_TABLE_II", "TRIALS", "grasp_report", "throw_report"]
+__all__ = ["PAPER", "PAPER_TABLE_II", "START_LABELS", "TRIALS", "grasp_report", "throw_report"]
 
 GROUPS = tuple(PARAM_LAYOUT)
 
@@ -23,6 +23,10 @@ PAPER = {
     "median_rollouts_no_nn": 1184,
 }
 
+
+START_LABELS = {"mlp": "the NN prediction (the paper's MLP)", "nearest": "the nearest expert",
+                "nearest_mirror": "the nearest expert or its mirror image", "neutral": "the neutral start"}
+"""How the reports name each warm start (``model.start``) of refine_eval and the cost ablations."""
 
 TRIALS = {"throw135": 1, "throw45": 2, "throw90": 3}
 """The paper's pick-and-throw trial number of each throw setting."""
@@ -70,7 +74,7 @@ def _rate(k: int, n: int) -> str:
 
 def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[str, Any],
                  warmstart: Mapping[str, Any], refine: Mapping[str, Any], timing: Mapping[str, Any],
-                 budgets: Mapping[str, int], verify_divisor: int) -> str:
+                 budgets: Mapping[str, int], verify_divisor: int, start: str) -> str:
     """The whole-body grasping report (Table I, Table II(a) CMA-ES row, rollouts to success).
 
     conditions: metrics/conditions.json; experts, refine: the grasp setting's
@@ -100,7 +104,7 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         f"Positions are sampled in the paper's workspace box where our robot can hold its body "
         f"({100 * conditions['reach_fraction_of_workspace']:.0f} % of the box, see README: Task conditions).",
         "",
-        "## Table II(a): CMA-ES + NN, whole-body grasping",
+        f"## Table II(a): CMA-ES from {START_LABELS[start]}, whole-body grasping (paper: CMA-ES + NN)",
         "",
         "| | success | training time | inference time per condition | median rollouts to success |",
         "| --- | --- | --- | --- | --- |",
@@ -109,15 +113,17 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         f"| paper | {PAPER['grasp_successes']}/{PAPER['grasp_test']} ({_pct(paper_rate)}) "
         f"| {PAPER['grasp_train_time_s']} s | {PAPER['grasp_inference_time_s']} s | {PAPER['median_rollouts_nn']} |",
         "",
-        f"- NN prediction executed directly, without refinement: {refine['nn_direct_successes']}/{n} "
+        f"- The start ({START_LABELS[start]}, `model.start`) executed directly, without refinement: "
+        f"{refine['nn_direct_successes']}/{n} "
         f"({_pct(refine['nn_direct_success_rate'])}); mean cost {refine['nn_direct_mean_cost']:.3f} "
         f"(refined: {refine['refined_mean_best_cost']:.3f}).",
         f"- Experts (CMA-ES from the neutral start, at most {budgets['expert']} rollouts each): "
         f"{experts['successes']}/{experts['n']} kept solutions are verified successes; "
         f"{_num(warmstart.get('n_pairs_by_task', {}).get('grasp'))} grasp pairs train the warm start "
         "(`model.successes_only`).",
-        f"- Refinement budget: {budgets['refine']} rollouts per test condition (the NN prediction counts as the "
-        "first); stop at the first success.",
+        f"- Refinement budget: {budgets['refine']} rollouts per test condition (the start counts as the "
+        "first); stop at the first success. The paper's MLP start is a row of Table II in "
+        "reports/comparisons.md.",
         f"- Warm-start validation error (unit-box MAE over all 24 parameters, one model for every setting): "
         f"{_num(warmstart.get('val_mae'), '{:.3f}')}. " + _joint_text(warmstart, "grasp"),
         "- Times are wall-clock on the machine that ran the pipeline (the paper's hardware is not stated).",
@@ -181,8 +187,8 @@ _ANGLE_TEXT = (
 def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], conditions: Mapping[str, Any],
                  experts: Mapping[str, Mapping[str, Any]], warmstart: Mapping[str, Any],
                  refine: Mapping[str, Mapping[str, Any]], timing: Mapping[str, Any],
-                 budgets: Mapping[str, int], verify_divisor: int, speed_hinge: bool = False,
-                 direction_angle: bool = False) -> str:
+                 budgets: Mapping[str, int], verify_divisor: int, speed_hinge: bool, direction_angle: bool,
+                 start: str) -> str:
     """The pick-and-throw report: Table II(b)-(d) CMA-ES rows per throw setting.
 
     settings: name -> {"direction_deg", "v_min_mps"} of the throw settings run;
@@ -208,7 +214,7 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
     for name in settings:
         c = conditions["settings"][name]
         lines.append(f"| {_setting_label(name, settings[name])} | {c['train']} | {c['test']} | 10 | 100 |")
-    lines += ["", "## Table II(b)-(d): CMA-ES + NN, pick-and-throw", "",
+    lines += ["", f"## Table II(b)-(d): CMA-ES from {START_LABELS[start]}, pick-and-throw (paper: CMA-ES + NN)", "",
               "| trial | | success | mean direction error | mean release speed | training time "
               "| inference time per condition | median rollouts to success |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
@@ -230,12 +236,13 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
     lines += ["", "Notes:", ""]
     for name in settings:
         r, e = refine[name], experts[name]
-        lines.append(f"- {name}: NN prediction executed directly {r['nn_direct_successes']}/{r['n']}; "
+        lines.append(f"- {name}: the start executed directly {r['nn_direct_successes']}/{r['n']}; "
                      f"{r.get('n_released', 0)}/{r['n']} kept solutions release the object; experts "
                      f"{e['successes']}/{e['n']} kept solutions succeed.")
     lines += [
         f"- Budgets: experts at most {budgets['expert']} rollouts from the neutral start, refinement "
-        f"{budgets['refine']} rollouts from the NN prediction (which counts as the first), stop at the first "
+        f"{budgets['refine']} rollouts from {START_LABELS[start]} (`model.start`, which counts as the first), "
+        "stop at the first "
         "success. Direction error and speed are those of the kept solution (first success, else the best "
         "found), averaged over the trials with a release.",
         "- One warm-start model serves grasps and throws (xi carries tau, d_des and v_min). "
@@ -282,18 +289,24 @@ def _difference_text(rate: float, paper_rate: float, median: Optional[float], pr
     return " ".join(parts)
 
 
-METHOD_LABELS = {"cmaes": "CMA-ES + NN", "de": "DE + NN", "spsa": "SPSA + NN", "turbo": "TuRBO-1 + NN",
-                 "nelder_mead": "Nelder-Mead + NN", "ws_cmaes": "WS-CMA-ES (experts as source)",
+METHOD_LABELS = {"mlp_cmaes": "CMA-ES + NN (the paper's method)", "de": "DE + NN", "spsa": "SPSA + NN",
+                 "turbo": "TuRBO-1 + NN", "nelder_mead": "Nelder-Mead + NN", "ws_cmaes": "WS-CMA-ES (experts as source)",
                  "nearest_cmaes": "CMA-ES + nearest expert"}
-PAPER_TABLE_III = {"cmaes": (492, 500, 41.3), "no_wrap": (214, 500, 93.0), "no_gap": (310, 500, 64.5),
+PAPER_TABLE_III = {"mlp_start": (492, 500, 41.3), "no_wrap": (214, 500, 93.0), "no_gap": (310, 500, 64.5),
                    "no_nn": (393, 500, 73.7)}
-ABLATION_LABELS = {"cmaes": "CMA-ES + NN (proposed)", "no_wrap": "without A_wrap", "no_gap": "without A_gap",
-                   "no_nn": "without NN (random start)"}
+ABLATION_LABELS = {"mlp_start": "CMA-ES + NN (the paper's proposed method)", "no_wrap": "without A_wrap",
+                   "no_gap": "without A_gap", "no_nn": "without NN (random start)",
+                   "nearest_start": "CMA-ES + nearest expert",
+                   "nearest_mirror_start": "CMA-ES + nearest expert or its mirror image"}
+
+
+def _proposed_label(start: str) -> str:
+    return f"CMA-ES from {START_LABELS[start].removeprefix('the ')} (ours, `model.start`)"
 
 
 def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[str, Any]]],
                        table3: Mapping[str, Mapping[str, Any]], budgets: Mapping[str, int],
-                       train_time_s: Optional[float]) -> str:
+                       train_time_s: Optional[float], start: str) -> str:
     """Tables II (every refiner, per setting) and III (grasp ablations), ours beside the paper's.
 
     table2: setting -> method -> {**refine_summary, **timing_summary} on the
@@ -304,8 +317,9 @@ def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[s
     lines = [
         "# Refiner baselines and ablations",
         "",
-        f"Generated by the `report` stage (profile **{profile}**); do not edit by hand. Every method starts from "
-        "the same NN prediction (nearest expert for `CMA-ES + nearest expert`) with the same budget, counted "
+        f"Generated by the `report` stage (profile **{profile}**); do not edit by hand. Our refinement and the "
+        f"cost ablations start from {START_LABELS[start]} (`model.start`); the baselines start, as in the paper, "
+        "from the NN prediction (nearest expert for `CMA-ES + nearest expert`). All have the same budget, counted "
         "the same way (the start is rollout 1), the same initial scale (sigma0 in unit-box coordinates) and "
         "paired seeds, on the same test conditions. Inference time = median wall time per condition on this "
         "machine; training time is the warm-start model's (shared by every method).",
@@ -322,8 +336,9 @@ def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[s
                   + ("paper: direction error | " if is_throw else "") + "paper: inference time |",
                   "| --- " * (8 if is_throw else 6) + "|"]
         for method, m in methods.items():
-            paper = PAPER_TABLE_II.get(setting, {}).get(method)
-            ours = [METHOD_LABELS.get(method, method), _rate(m['successes'], m['n'])]
+            paper = PAPER_TABLE_II.get(setting, {}).get("cmaes" if method == "mlp_cmaes" else method)
+            label = _proposed_label(start) if method == "cmaes" else METHOD_LABELS.get(method, method)
+            ours = [label, _rate(m['successes'], m['n'])]
             if is_throw:
                 ours.append(_num(m.get("mean_direction_error_deg"), "{:.1f} deg"))
             ours += [_num(m.get("median_evals_to_success")), _num(m.get("median_wall_time_s"), "{:.1f} s")]
@@ -345,10 +360,12 @@ def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[s
                   "| paper: success | paper: computation time |", "| --- | --- | --- | --- | --- | --- |"]
         for name, m in table3.items():
             paper = PAPER_TABLE_III.get(name)
-            lines.append(f"| {ABLATION_LABELS.get(name, name)} | {_rate(m['successes'], m['n'])} "
+            label = _proposed_label(start) if name == "cmaes" else ABLATION_LABELS.get(name, name)
+            lines.append(f"| {label} | {_rate(m['successes'], m['n'])} "
                          f"| {_num(m.get('median_wall_time_s'), '{:.1f} s')} "
                          f"| {_num(m.get('median_evals_to_success'))} "
-                         f"| {paper[0]}/{paper[1]} ({_pct(paper[0] / paper[1])}) | {paper[2]} s |" if paper else "")
+                         + (f"| {paper[0]}/{paper[1]} ({_pct(paper[0] / paper[1])}) | {paper[2]} s |" if paper
+                            else "| not in the paper | - |"))
         lines += ["", f"Paper: median rollouts with NN {PAPER['median_rollouts_nn']}, without NN "
                       f"{PAPER['median_rollouts_no_nn']}."]
     else:
