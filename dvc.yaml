@@ -59,6 +59,8 @@ stages:
         - src/spirob_olr/config.py
         - src/spirob_olr/pipeline/jobs.py
         - src/spirob_olr/pipeline/parallel.py
+        - src/spirob_olr/jsonio.py
+        - src/spirob_olr/errors.py
         - src/spirob_olr/pipeline/settings.py
       params:
         - robot
@@ -82,7 +84,8 @@ stages:
 
   train_warmstart:
     cmd: python stages/train_warmstart.py
-    deps: [stages/train_warmstart.py, stages/common.py, data/experts, src/spirob_olr/learn, src/spirob_olr/pipeline/experts.py]
+    deps: [stages/train_warmstart.py, stages/common.py, data/experts, src/spirob_olr/learn, src/spirob_olr/pipeline/experts.py,
+           src/spirob_olr/pipeline/warmstart.py]
     params: [model, actuation, profile.settings]
     outs:
       - models/warmstart: {cache: false}
@@ -101,6 +104,7 @@ stages:
         - data/conditions/${item}/test.json
         - models/warmstart
         - src/spirob_olr/learn
+        - src/spirob_olr/pipeline/warmstart.py
         - src/spirob_olr/pipeline/refine.py
         - src/spirob_olr/robot
         - src/spirob_olr/sim
@@ -113,6 +117,8 @@ stages:
         - src/spirob_olr/config.py
         - src/spirob_olr/pipeline/jobs.py
         - src/spirob_olr/pipeline/parallel.py
+        - src/spirob_olr/jsonio.py
+        - src/spirob_olr/errors.py
         - src/spirob_olr/pipeline/settings.py
       params:
         - robot
@@ -127,6 +133,7 @@ stages:
         - settings.${item}
         - profile.grasp
         - profile.throw
+        - model.start
       outs:
         - results/refine_eval/${item}/cmaes: {persist: true, cache: false}
       metrics:
@@ -147,6 +154,7 @@ stages:
       - data/experts
       - models/warmstart
       - src/spirob_olr/learn
+      - src/spirob_olr/pipeline/warmstart.py
       - src/spirob_olr/pipeline/refine.py
       - src/spirob_olr/pipeline/comparisons.py
       - src/spirob_olr/robot
@@ -160,6 +168,8 @@ stages:
       - src/spirob_olr/config.py
       - src/spirob_olr/pipeline/jobs.py
       - src/spirob_olr/pipeline/parallel.py
+      - src/spirob_olr/jsonio.py
+      - src/spirob_olr/errors.py
       - src/spirob_olr/pipeline/settings.py
     params:
       - robot
@@ -192,6 +202,7 @@ stages:
         - data/conditions/grasp/test.json
         - models/warmstart
         - src/spirob_olr/learn
+        - src/spirob_olr/pipeline/warmstart.py
         - src/spirob_olr/pipeline/refine.py
         - src/spirob_olr/pipeline/comparisons.py
         - src/spirob_olr/robot
@@ -205,6 +216,8 @@ stages:
         - src/spirob_olr/config.py
         - src/spirob_olr/pipeline/jobs.py
         - src/spirob_olr/pipeline/parallel.py
+        - src/spirob_olr/jsonio.py
+        - src/spirob_olr/errors.py
         - src/spirob_olr/pipeline/settings.py
       params:
         - robot
@@ -219,6 +232,7 @@ stages:
         - profile.grasp
         - profile.throw
         - profile.ablations
+        - model.start
       outs:
         - results/ablations/${item}: {persist: true, cache: false}
       metrics:
@@ -262,6 +276,8 @@ stages:
       - src/spirob_olr/config.py
       - src/spirob_olr/pipeline/jobs.py
       - src/spirob_olr/pipeline/parallel.py
+      - src/spirob_olr/jsonio.py
+      - src/spirob_olr/errors.py
     params: [hardware, robot, object, sim, objective, success, actuation, optimizer, horizon_s, seed, parallel,
              profile.settings]
     outs:
