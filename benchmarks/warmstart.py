@@ -43,16 +43,17 @@ import numpy as np
 
 from report_io import ROOT, write_benchmark_report
 from spirob_olr.cli import load_config
+from spirob_olr.conditions import read_conditions
 from spirob_olr.config import bounds_from_cfg, problem_from_cfg, scene_from_cfg
-from spirob_olr.learn import WarmStartConfig, train_warmstart
+from spirob_olr.learn.config import WarmStartConfig
+from spirob_olr.learn.train import train_warmstart
 from spirob_olr.pipeline.comparisons import random_starts
-from spirob_olr.pipeline.experts import expert_dataset
+from spirob_olr.pipeline.experts import expert_dataset, read_expert_records
 from spirob_olr.pipeline.jobs import refine_job
 from spirob_olr.pipeline.parallel import cached_engine
 from spirob_olr.pipeline.refine import refine_seed
 from spirob_olr.pipeline.settings import setting_of
-from spirob_olr.pipeline.warmstart import (WarmStart, load_warm_start, read_conditions, read_expert_records,
-                                           training_records)
+from spirob_olr.pipeline.warmstart import WarmStart, load_warm_start, training_records
 from spirob_olr.strict import from_mapping
 from spirob_olr.verdict import judge_kept
 

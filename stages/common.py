@@ -13,8 +13,8 @@ from typing import Any, Iterable
 
 import yaml
 
-from spirob_olr.conditions import TaskCondition
-from spirob_olr.pipeline import warmstart
+from spirob_olr.conditions import TaskCondition, read_conditions  # noqa: F401 (read_conditions: for the stages)
+from spirob_olr.pipeline import experts
 from spirob_olr.pipeline.checks import check_config
 from spirob_olr.pipeline.parallel import write_json_atomic
 from spirob_olr.pipeline.stopping import arm_clean_stop
@@ -41,25 +41,28 @@ def read_json(path: Path) -> Any:
 MODEL_DIR = ROOT / "models" / "warmstart"
 
 
-def read_conditions(path: Path) -> list[TaskCondition]:
-    """A condition set written by the sample_conditions stage."""
-    return warmstart.read_conditions(path)
-
-
 def read_expert_records(cfg: dict) -> list[dict]:
     """The expert records of every setting of the profile, in training-condition order."""
-    return warmstart.read_expert_records(ROOT / "data" / "conditions", ROOT / "data" / "experts",
+    return experts.read_expert_records(ROOT / "data" / "conditions", ROOT / "data" / "experts",
                                          cfg["profile"]["settings"])
+
+
+def _warm_start():
+    # imported here: the model needs torch and Lightning (~5 s of CPU to import), which only the stages that
+    # propose a start should pay
+    from spirob_olr.pipeline.warmstart import load_warm_start
+
+    return load_warm_start(MODEL_DIR)
 
 
 def nn_starts(conditions: list[TaskCondition]):
     """(n, 24) the paper's warm start: the trained MLP's predictions p_hat for ``conditions``."""
-    return warmstart.load_warm_start(MODEL_DIR).propose(conditions, "mlp")
+    return _warm_start().propose(conditions, "mlp")
 
 
 def warm_starts(cfg: dict, conditions: list[TaskCondition]):
     """(n, 24) the configured warm start (``model.start``) of the trained model directory for ``conditions``."""
-    return warmstart.load_warm_start(MODEL_DIR).propose(conditions, cfg["model"]["start"])
+    return _warm_start().propose(conditions, cfg["model"]["start"])
 
 
 def metric_files(relative: str) -> list[Path]:

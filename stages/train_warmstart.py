@@ -12,7 +12,8 @@ import numpy as np
 from common import ROOT, load_params, log_metrics, read_expert_records, stage_run, write_json
 
 from spirob_olr.config import bounds_from_cfg
-from spirob_olr.learn import WarmStartConfig, train_warmstart
+from spirob_olr.learn.config import WarmStartConfig
+from spirob_olr.learn.train import train_warmstart
 from spirob_olr.learn.compare import compare_joint_vs_separate
 from spirob_olr.pipeline.experts import expert_dataset
 from spirob_olr.pipeline.warmstart import save_training_pairs, training_records

@@ -41,7 +41,7 @@ def no_engine(monkeypatch):
     (["--multirun", "seed=0,1", "object.x=-0.04,0.3"], ["object.x (solve.x_m)=0.3", "outside the workspace"]),
     (["success.verify_timestep_divisor=0"], ["success.verify_timestep_divisor", "positive integer", "got 0"]),
     (["--bogus"], ["--bogus", "key=value"]),
-    (["warm_start=models/none"], ["warm_start=models/none", "weights.safetensors", "train_warmstart"]),
+    (["warm_start=models/none"], ["warm_start=models/none", "training_pairs.json", "train_warmstart"]),
 ])
 def test_bad_solve_input_is_one_line_and_exit_2_before_any_work(overrides, expected, no_engine, capsys, tmp_path):
     assert main(["solve", "--out", str(tmp_path / "out"), *overrides]) == EXIT_BAD_INPUT

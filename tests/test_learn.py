@@ -8,14 +8,11 @@ import pytest
 import torch
 
 from spirob_olr.actuation import DEFAULT_BOUNDS, PARAM_DIM, PARAM_LAYOUT, neutral_p
-from spirob_olr.learn import (
-    PARAM_COMPONENT_NAMES,
-    WarmStartConfig,
-    WarmStartDataModule,
-    WarmStartModel,
-    split_indices,
-    train_warmstart,
-)
+from spirob_olr.learn.config import WarmStartConfig
+from spirob_olr.learn.data import WarmStartDataModule
+from spirob_olr.learn.model import WarmStartModel
+from spirob_olr.learn.normalization import PARAM_COMPONENT_NAMES, split_indices
+from spirob_olr.learn.train import train_warmstart
 
 X_RANGE, Z_RANGE = (-0.228, 0.227), (-0.100, 0.450)  # the paper's grasp workspace (m)
 VARYING = [PARAM_LAYOUT["b0"].start, PARAM_LAYOUT["beta"].start, PARAM_LAYOUT["kappa"].start]

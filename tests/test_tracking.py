@@ -10,7 +10,8 @@ from mlflow.tracking import MlflowClient
 
 from spirob_olr import tracking
 from spirob_olr.actuation import DEFAULT_BOUNDS, PARAM_LAYOUT, neutral_p
-from spirob_olr.learn import WarmStartConfig, train_warmstart
+from spirob_olr.learn.config import WarmStartConfig
+from spirob_olr.learn.train import train_warmstart
 
 
 @pytest.fixture(scope="module")

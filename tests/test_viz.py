@@ -10,7 +10,8 @@ from matplotlib.colors import to_rgba  # noqa: E402
 
 from spirob_olr.actuation import DEFAULT_BOUNDS, PARAM_LAYOUT, mirror_params, neutral_p  # noqa: E402
 from spirob_olr.conditions import ReachMap, TaskCondition  # noqa: E402
-from spirob_olr.learn import WarmStartConfig, train_warmstart  # noqa: E402
+from spirob_olr.learn.config import WarmStartConfig
+from spirob_olr.learn.train import train_warmstart  # noqa: E402
 from spirob_olr.problem import Problem  # noqa: E402
 from spirob_olr.robot import SceneSpec  # noqa: E402
 from spirob_olr.sim import RolloutEngine  # noqa: E402

@@ -10,9 +10,10 @@ from spirob_olr.actuation import DEFAULT_BOUNDS, mirror_params, neutral_p
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition, mirror_xi
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
-from spirob_olr.learn import START_KINDS, WarmStartConfig, train_warmstart
-from spirob_olr.pipeline.warmstart import (PAIRS_FILE, load_warm_start, read_expert_records, save_training_pairs,
-                                           training_records)
+from spirob_olr.learn.config import START_KINDS, WarmStartConfig
+from spirob_olr.learn.train import train_warmstart
+from spirob_olr.pipeline.experts import read_expert_records
+from spirob_olr.pipeline.warmstart import PAIRS_FILE, load_warm_start, save_training_pairs, training_records
 from spirob_olr.sim import RolloutEngine
 from spirob_olr.verdict import judge_kept
 

@@ -181,7 +181,7 @@ def check_solve_inputs(cfg: dict[str, Any]):
 
 def _check_warm_start(model_dir: Path, kind: str) -> None:
     """InputError unless ``model_dir`` holds what warm start ``kind`` (model.start) needs."""
-    from .learn import START_KINDS
+    from .learn.config import START_KINDS
     from .learn.model import WEIGHTS_FILE
     from .pipeline.warmstart import PAIRS_FILE
 

@@ -18,7 +18,8 @@ import hashlib
 import json
 import math
 from dataclasses import asdict, dataclass
-from typing import Optional
+from pathlib import Path
+from typing import Optional, Union
 
 import numpy as np
 from scipy.ndimage import distance_transform_edt
@@ -415,3 +416,8 @@ def sample_conditions(
         )
     pts = np.concatenate(kept)[:n] if kept else np.zeros((0, 2))
     return [make(float(x), float(z)) for x, z in pts]
+
+
+def read_conditions(path: Union[str, Path]) -> list[TaskCondition]:
+    """A condition set written by the sample_conditions stage (a JSON list of TaskCondition dicts)."""
+    return [TaskCondition.from_dict(d) for d in json.loads(Path(path).read_text())]

@@ -1,20 +1,6 @@
-"""Learn step of optimize-learn-refine: the neural warm start p_hat = f_theta(xi), Eq. (nn_predict)."""
+"""Learn step of optimize-learn-refine: the neural warm start p_hat = f_theta(xi), Eq. (nn_predict).
 
-from .config import ACTIVATIONS, START_KINDS, WarmStartConfig
-from .data import PARAM_COMPONENT_NAMES, Normalization, WarmStartDataModule, split_indices
-from .model import WarmStartModel
-from .train import TrainResult, train_warmstart, unit_box_errors
-
-__all__ = [
-    "ACTIVATIONS",
-    "START_KINDS",
-    "WarmStartConfig",
-    "PARAM_COMPONENT_NAMES",
-    "Normalization",
-    "WarmStartDataModule",
-    "split_indices",
-    "WarmStartModel",
-    "TrainResult",
-    "train_warmstart",
-    "unit_box_errors",
-]
+Modules: ``config`` (WarmStartConfig, START_KINDS; no torch), ``data`` (normalization, Lightning data module),
+``model`` (the Lightning MLP), ``train`` (train_warmstart), ``nearest`` (nearest-expert start), ``compare``.
+The package itself imports none of them, so reading the config (the schema does) does not load torch.
+"""

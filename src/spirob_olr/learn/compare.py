@@ -8,7 +8,7 @@ import numpy as np
 
 from ..actuation import ParamBounds
 from .config import WarmStartConfig
-from .data import split_indices
+from .normalization import split_indices
 from .train import train_warmstart
 
 __all__ = ["TAU_INDEX", "compare_joint_vs_separate"]

@@ -54,7 +54,7 @@ class WarmStartConfig:
     seed: int = 0
     mirror_augment: bool = True
     successes_only: bool = True
-    start: str = "mlp"
+    start: str = "nearest"
 
     def __post_init__(self) -> None:
         if self.start not in START_KINDS:

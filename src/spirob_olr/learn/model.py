@@ -22,7 +22,7 @@ from torch import nn
 from ..actuation import PARAM_DIM
 from ..conditions import XI_DIM
 from .config import WarmStartConfig
-from .data import Normalization
+from .normalization import Normalization
 
 __all__ = ["WarmStartModel", "WEIGHTS_FILE", "NORMALIZATION_FILE", "CONFIG_FILE"]
 

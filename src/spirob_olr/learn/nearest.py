@@ -25,7 +25,7 @@ import numpy as np
 
 from ..actuation import PARAM_DIM, mirror_params
 from ..conditions import XI_DIM, mirror_xi
-from .data import STD_FLOOR
+from .normalization import STD_FLOOR
 
 __all__ = ["TAU_COLUMN", "nearest_indices", "nearest_expert"]
 

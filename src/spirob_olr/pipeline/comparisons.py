@@ -20,7 +20,7 @@ directory (``pipeline.warmstart``), whatever ``model.start`` is.
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Callable, Mapping, Optional, Sequence
+from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence
 
 import numpy as np
 
@@ -28,7 +28,9 @@ from ..conditions import TaskCondition
 from ..config import bounds_from_cfg
 from ..learn.nearest import nearest_expert
 from .refine import refine_conditions, refine_seed
-from .warmstart import WarmStart
+
+if TYPE_CHECKING:  # the model needs torch; validating a config (pipeline.checks) imports this module
+    from .warmstart import WarmStart
 
 __all__ = ["BASELINES", "ABLATIONS", "START_ABLATIONS", "run_baseline", "run_ablation", "random_starts"]
 

@@ -3,16 +3,16 @@
 from __future__ import annotations
 
 from pathlib import Path
-from typing import Any, Callable, Mapping, Optional, Sequence
+from typing import Any, Callable, Mapping, Optional, Sequence, Union
 
 import numpy as np
 
-from ..conditions import TaskCondition
+from ..conditions import TaskCondition, read_conditions
 from .jobs import identity_seed, refine_job, result_config
-from .parallel import run_conditions
+from .parallel import read_records, run_conditions
 from .settings import task_profile
 
-__all__ = ["generate_experts", "expert_dataset", "summarize"]
+__all__ = ["generate_experts", "expert_dataset", "read_expert_records", "summarize"]
 
 
 def generate_experts(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition], out_dir: Path, setting: str,
@@ -54,3 +54,17 @@ def summarize(records: Sequence[dict]) -> dict[str, float]:
         "mean_best_cost": float(np.mean([r["best_cost"] for r in records])),
         "total_evaluations": int(sum(r["evaluations"] for r in records)),
     }
+
+
+def read_expert_records(conditions_dir: Union[str, Path], experts_dir: Union[str, Path],
+                        settings: Sequence[str]) -> list[dict]:
+    """The expert records of ``settings``, in training-condition order.
+
+    ``conditions_dir/<setting>/train.json`` names the conditions, ``experts_dir/<setting>/<id>.json`` holds
+    each expert's record (verified by :func:`~spirob_olr.pipeline.parallel.read_records`).
+    """
+    records = []
+    for setting in settings:
+        train = read_conditions(Path(conditions_dir) / setting / "train.json")
+        records += read_records(Path(experts_dir) / setting, [c.condition_id for c in train])
+    return records

@@ -18,8 +18,8 @@ mirror images; ``neutral`` the neutral p (no warm start). The uniformly
 random start of the no-NN ablation needs the refinement seeds and lives in
 ``pipeline.comparisons.random_starts``.
 
-Also the readers of the pipeline's condition sets and expert records, taking
-the paths they read (the stage scripts pass the repository's).
+The readers of the pipeline's condition sets and expert records are
+``conditions.read_conditions`` and ``pipeline.experts.read_expert_records``.
 """
 
 from __future__ import annotations
@@ -33,13 +33,12 @@ import numpy as np
 
 from ..actuation import PARAM_DIM, neutral_p
 from ..conditions import XI_DIM, TaskCondition
-from ..learn import START_KINDS, WarmStartModel
-from ..learn.model import WEIGHTS_FILE
+from ..learn.config import START_KINDS
+from ..learn.model import WEIGHTS_FILE, WarmStartModel
 from ..learn.nearest import nearest_expert
-from .parallel import read_records
 
 __all__ = ["PAIRS_FILE", "WarmStart", "load_warm_start", "save_training_pairs", "training_records",
-           "read_conditions", "read_expert_records", "as_xi"]
+           "as_xi"]
 
 PAIRS_FILE = "training_pairs.json"
 """The expert pairs of a model directory: ``{"condition_id": [M], "xi": [M x 6], "p": [M x 24]}``."""
@@ -135,22 +134,3 @@ def load_warm_start(model_dir: Optional[Union[str, Path]] = None,
     if records is not None:
         xi, p = np.array([r["xi"] for r in records], dtype=float), np.array([r["p"] for r in records], dtype=float)
     return WarmStart(model, xi, p)
-
-
-def read_conditions(path: Union[str, Path]) -> list[TaskCondition]:
-    """A condition set written by the sample_conditions stage (a JSON list of TaskCondition dicts)."""
-    return [TaskCondition.from_dict(d) for d in json.loads(Path(path).read_text())]
-
-
-def read_expert_records(conditions_dir: Union[str, Path], experts_dir: Union[str, Path],
-                        settings: Sequence[str]) -> list[dict]:
-    """The expert records of ``settings``, in training-condition order.
-
-    ``conditions_dir/<setting>/train.json`` names the conditions, ``experts_dir/<setting>/<id>.json`` holds
-    each expert's record (verified by :func:`~spirob_olr.pipeline.parallel.read_records`).
-    """
-    records = []
-    for setting in settings:
-        train = read_conditions(Path(conditions_dir) / setting / "train.json")
-        records += read_records(Path(experts_dir) / setting, [c.condition_id for c in train])
-    return records
