@@ -70,6 +70,7 @@ stages:
         - success
         - actuation
         - optimizer
+        - refiners
         - horizon_s
         - seed
         - settings.${item}
@@ -128,6 +129,7 @@ stages:
         - success
         - actuation
         - optimizer
+        - refiners
         - horizon_s
         - seed
         - settings.${item}
@@ -179,6 +181,7 @@ stages:
       - success
       - actuation
       - optimizer
+      - refiners
       - horizon_s
       - seed
       - profile.grasp
@@ -227,6 +230,7 @@ stages:
         - success
         - actuation
         - optimizer
+        - refiners
         - horizon_s
         - seed
         - profile.grasp
@@ -243,10 +247,11 @@ stages:
     cmd: python stages/report.py
     deps: [stages/report.py, stages/common.py, src/spirob_olr/pipeline/report.py, src/spirob_olr/pipeline/figures.py,
            src/spirob_olr/viz,           src/spirob_olr/pipeline/provenance.py,
-           metrics/conditions.json, metrics/experts, metrics/warmstart.json, metrics/warmstart_history.json,
+           metrics/conditions.json, metrics/experts, models/warmstart, metrics/warmstart_history.json,
            metrics/refine, metrics/baselines, metrics/ablations, data/conditions, results/refine_eval,
            results/ablations]
-    params: [profile, settings]
+    params: [profile, settings, model.start, success.verify_timestep_divisor, objective.speed_hinge,
+             objective.direction_angle]
     outs:
       - reports/grasp.md: {cache: false}
       - reports/comparisons.md: {cache: false}
@@ -278,7 +283,7 @@ stages:
       - src/spirob_olr/pipeline/parallel.py
       - src/spirob_olr/jsonio.py
       - src/spirob_olr/errors.py
-    params: [hardware, robot, object, sim, objective, success, actuation, optimizer, horizon_s, seed, parallel,
+    params: [hardware, robot, object, sim, objective, success, actuation, optimizer, refiners, horizon_s, seed, parallel,
              profile.settings]
     outs:
       - data/hardware/export: {cache: false}

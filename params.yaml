@@ -105,6 +105,42 @@ optimizer:
   restart_popsize_factor: 2.0
   budget: 1500
   stop_on_success: true
+refiners:
+  cmaes:
+    _target_: spirob_olr.optim.registry.cmaes_refiner
+    _partial_: true
+    popsize: 16
+    stall_generations: 15
+    restart_kick: 0.0
+    restart_popsize_factor: 2.0
+  de:
+    _target_: spirob_olr.optim.baselines.refine_de
+    _partial_: true
+    popsize: 16
+  nelder_mead:
+    _target_: spirob_olr.optim.baselines.refine_nelder_mead
+    _partial_: true
+  spsa:
+    _target_: spirob_olr.optim.baselines.refine_spsa
+    _partial_: true
+    alpha: 0.602
+    gamma: 0.101
+  turbo:
+    _target_: spirob_olr.optim.turbo.refine_turbo
+    _partial_: true
+    popsize: 16
+    n_candidates: null
+    max_train: 256
+    success_tolerance: 3
+    failure_tolerance: null
+    length_min: 0.0078125
+    length_max: 1.6
+  ws_cmaes:
+    _target_: spirob_olr.optim.registry.ws_cmaes_refiner
+    _partial_: true
+    popsize: 16
+    gamma: 0.1
+    alpha: 0.1
 model:
   hidden_sizes:
   - 128

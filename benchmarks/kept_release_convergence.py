@@ -26,9 +26,9 @@ import numpy as np
 
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import cmaes_from_cfg, problem_from_cfg, scene_from_cfg
+from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.objectives import release_direction_error_deg, release_velocity_of
-from spirob_olr.pipeline.solve import solve_condition
+from spirob_olr.pipeline.solve import solve_with
 from spirob_olr.sim import RolloutEngine
 
 
@@ -51,7 +51,8 @@ def main() -> None:
         engine = RolloutEngine(dataclasses.replace(scene, sim=dataclasses.replace(scene.sim, timestep_s=dt)),
                                nthread=cfg["parallel"]["nthread"])
         problem = problem_from_cfg(cfg, engine, cond)
-        solved = solve_condition(problem, cmaes_from_cfg(cfg), args.budget, cfg["seed"], stop_on_success=True)
+        solved = solve_with(problem, cfg["refiners"]["cmaes"], args.budget, cfg["seed"], cfg["optimizer"]["sigma0"],
+                   stop_on_success=True)
         print(f"\n{dt * 1e3:.2f} ms: search success={solved.refine.success} "
               f"(first at {solved.refine.evals_to_success or '-'} of {args.budget} rollouts)")
         kept = solved.solution[None]

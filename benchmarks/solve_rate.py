@@ -37,8 +37,8 @@ import numpy as np
 from report_io import write_benchmark_report
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import ReachMap, Workspace, sample_conditions
-from spirob_olr.config import cmaes_from_cfg, problem_from_cfg, scene_from_cfg
-from spirob_olr.pipeline.solve import solve_condition
+from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.pipeline.solve import solve_with
 from spirob_olr.sim import RolloutEngine
 
 THROW_SETTINGS = [(135.0, 0.18), (45.0, 0.32), (90.0, 0.24)]  # paper's trials 1-3
@@ -70,7 +70,8 @@ def main() -> None:
                                        direction_deg=direction, v_min_mps=v_min)
         for cond in conditions:
             problem = problem_from_cfg(cfg, engine, cond)
-            solved = solve_condition(problem, cmaes_from_cfg(cfg), budget, cfg["seed"], stop_on_success=True)
+            solved = solve_with(problem, cfg["refiners"]["cmaes"], budget, cfg["seed"], cfg["optimizer"]["sigma0"],
+                   stop_on_success=True)
             res = solved.refine
             fine_ok = finer_ok = None
             if res.success:  # judged with the configured verification switched off: each timestep alone

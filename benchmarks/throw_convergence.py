@@ -26,8 +26,8 @@ import numpy as np
 
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import cmaes_from_cfg, problem_from_cfg, scene_from_cfg
-from spirob_olr.pipeline.solve import solve_condition
+from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.pipeline.solve import solve_with
 from spirob_olr.problem import Problem
 from spirob_olr.sim import RolloutEngine
 
@@ -62,7 +62,8 @@ def main() -> None:
     cond = TaskCondition.throw(args.x, args.z, args.direction, args.v_min)
     plain = dataclasses.replace(problem_from_cfg(cfg, engine, cond), verify_timestep_divisor=1)
     problem = RecordingProblem(**{f.name: getattr(plain, f.name) for f in dataclasses.fields(Problem)})
-    solve_condition(problem, cmaes_from_cfg(cfg), args.budget, cfg["seed"], stop_on_success=False)
+    solve_with(problem, cfg["refiners"]["cmaes"], args.budget, cfg["seed"], cfg["optimizer"]["sigma0"],
+                   stop_on_success=False)
     if not problem.passed:
         print(f"no candidate of {args.budget} passes at {engine.timestep * 1e3:.1f} ms")
         return

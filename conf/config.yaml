@@ -9,6 +9,13 @@ defaults:
   - success: default
   - actuation: default
   - optimizer: cmaes
+  # every refiner by name (conf/refiner/<method>.yaml: the _target_ Hydra instantiates and its options)
+  - refiner@refiners.cmaes: cmaes
+  - refiner@refiners.de: de
+  - refiner@refiners.nelder_mead: nelder_mead
+  - refiner@refiners.spsa: spsa
+  - refiner@refiners.turbo: turbo
+  - refiner@refiners.ws_cmaes: ws_cmaes
   - model: mlp
   - profile: quick
   - tracking: mlflow

@@ -1,14 +1,14 @@
 # `spirob-olr solve`, a Hydra app: the pipeline's config plus what one solve adds. One condition of a
-# pipeline setting (`setting=throw45`), object start at (solve.x_m, solve.z_m), a refiner (`refiner=`, CMA-ES)
+# pipeline setting (`setting=throw45`), object start at (solve.x_m, solve.z_m), a refiner (`method=`, CMA-ES)
 # from the neutral start.
 # `--multirun` runs every job through the joblib launcher, one directory per job under solve.out, and
 # writes sweep_summary.csv / .json there at the end (callback below).
 defaults:
   - config
-  - refiner: cmaes    # conf/refiner/: cmaes, de, nelder_mead, spsa, turbo (ws_cmaes needs source solutions)
   - override hydra/launcher: joblib
   - _self_
 
+method: cmaes         # a key of `refiners` (conf/refiner/): cmaes, de, nelder_mead, spsa, turbo
 setting: grasp        # a key of `settings` in config.yaml: grasp, throw135, throw45, throw90
 warm_start: null      # a trained warm start (models/warmstart): start from its model.start proposal, not neutral
 

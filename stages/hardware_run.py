@@ -3,8 +3,9 @@
 Reads the refined records ``results/refine_eval/<setting>/cmaes/*.json``
 (condition-id order; a missing setting is skipped with a message), exports
 the first N per setting to 100 Hz rate-limited files, runs them on the
-twin, evaluates the videos, and writes ``reports/hardware.md``,
-``metrics/hardware.json`` (deterministic) and ``metrics/timing/hardware.json``.
+twin, evaluates the videos, and writes ``reports/hardware.md``, every figure in
+``results/hardware/metrics.json`` (deterministic) and ``timing.json``, and their headline in
+``metrics/hardware.json`` and ``metrics/timing/hardware.json``.
 ``--records DIR`` reads the records from ``DIR/<setting>/cmaes`` instead;
 ``--out DIR`` writes everything under DIR instead of the repository (and
 logs no MLflow run): a trial run outside the pipeline.
@@ -71,9 +72,14 @@ def main() -> None:
         metrics, results, timing = run_hardware_protocol(
             cfg, hardware_trials(cfg, records), out / "data" / "hardware" / "export", out / "results" / "hardware",
             skipped)
-        write_json(out / "metrics" / "hardware.json", metrics)
-        write_json(out / "metrics" / "timing" / "hardware.json",
-                   {"total_wall_time_s": time.perf_counter() - start, "trials": timing})
+        total_s = time.perf_counter() - start
+        # every figure beside the trials; `dvc metrics show` lists the headline only (one column each)
+        write_json(out / "results" / "hardware" / "metrics.json", metrics)
+        write_json(out / "results" / "hardware" / "timing.json", {"total_wall_time_s": total_s, "trials": timing})
+        headline = {k: metrics[k] for k in ("backend", "n_trials", "sim_successes", "video_successes")}
+        headline["max_rescale_factor"] = (metrics.get("rescale_factor") or {}).get("max")
+        write_json(out / "metrics" / "hardware.json", headline)
+        write_json(out / "metrics" / "timing" / "hardware.json", {"total_wall_time_s": total_s})
         (out / "reports").mkdir(parents=True, exist_ok=True)
         (out / "reports" / "hardware.md").write_text(stamp(
             hardware_report(metrics, results, hardware_summary(cfg), metrics.get("real")),

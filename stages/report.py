@@ -34,7 +34,7 @@ def figures_section(task: str, paths: dict, settings: list[str]) -> str:
 def report(cfg: dict) -> None:
     metrics, timing = ROOT / "metrics", ROOT / "metrics" / "timing"
     settings = cfg["profile"]["settings"]
-    conditions, warmstart = read_json(metrics / "conditions.json"), read_json(metrics / "warmstart.json")
+    conditions, warmstart = read_json(metrics / "conditions.json"), read_json(ROOT / "models" / "warmstart" / "validation.json")
     train_timing = read_json(timing / "warmstart.json")
     verify = cfg["success"]["verify_timestep_divisor"]
 

@@ -21,6 +21,16 @@ from spirob_olr.strict import from_mapping
 from spirob_olr.tracking import tracking_uri
 
 
+VALIDATION_FILE = "validation.json"
+"""The model directory's validation figures (per parameter group, joint vs separate models)."""
+HEADLINE = ("n_train", "n_val", "train_loss", "val_loss", "val_mae", "n_pairs_by_task")
+
+
+def headline(metrics: dict) -> dict:
+    """The few figures ``dvc metrics show`` lists (one column each); the rest stays in the model directory."""
+    return {k: metrics[k] for k in HEADLINE if k in metrics}
+
+
 def main() -> None:
     cfg = load_params()
     experts = training_records(read_expert_records(cfg), cfg["model"]["successes_only"])
@@ -44,7 +54,8 @@ def main() -> None:
         if len(xi) >= 2:
             metrics["joint_vs_separate"] = compare_joint_vs_separate(xi, p, bounds, config,
                                                                      ROOT / "outputs" / "lightning")
-        write_json(ROOT / "metrics" / "warmstart.json", metrics)
+        write_json(out / VALIDATION_FILE, metrics)  # every figure, for the reports
+        write_json(ROOT / "metrics" / "warmstart.json", headline(metrics))
         h = result.history  # rows for `dvc plots` (x: epoch)
         write_json(ROOT / "metrics" / "warmstart_history.json",
                    [{k: h[k][i] for k in h} for i in range(len(h.get("epoch", [])))])

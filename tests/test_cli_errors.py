@@ -42,6 +42,8 @@ def no_engine(monkeypatch):
     (["success.verify_timestep_divisor=0"], ["success.verify_timestep_divisor", "positive integer", "got 0"]),
     (["--bogus"], ["--bogus", "key=value"]),
     (["warm_start=models/none"], ["warm_start=models/none", "training_pairs.json", "train_warmstart"]),
+    (["method=bobyqa"], ["method=bobyqa", "unknown refiner", "cmaes, de, nelder_mead, spsa, turbo, ws_cmaes"]),
+    (["method=ws_cmaes"], ["method=ws_cmaes", "source_x", "allowed: cmaes, de, nelder_mead, spsa, turbo"]),
 ])
 def test_bad_solve_input_is_one_line_and_exit_2_before_any_work(overrides, expected, no_engine, capsys, tmp_path):
     assert main(["solve", "--out", str(tmp_path / "out"), *overrides]) == EXIT_BAD_INPUT

@@ -10,6 +10,7 @@ from pathlib import Path
 
 import numpy as np
 import pytest
+from hydra.errors import ConfigCompositionException
 import yaml
 
 from spirob_olr.cli import load_config
@@ -83,7 +84,8 @@ def test_dask_local_cluster_gives_the_same_records_as_loky(cfg, tmp_path):
     ("optimizer.popsize=many", "optimizer.popsize"),
 ])
 def test_bad_values_fail_before_work_with_the_key_named(override, key):
-    with pytest.raises((ConfigError, ValueError)) as err:
+    # a wrong type fails at composition already (the schema in the ConfigStore), the rest at check_config
+    with pytest.raises((ConfigError, ValueError, ConfigCompositionException)) as err:
         check_config(load_config([override], str(ROOT / "conf")))
     assert key in str(err.value)
 

@@ -12,14 +12,14 @@ import numpy as np
 import pytest
 from hydra.utils import get_method
 
-from boxes import D, SHIFT, X0, Box
-
-from spirob_olr.learn.nearest import nearest_expert, nearest_indices
+from boxes import SHIFT, X0, Box, D
 from spirob_olr.cli import load_config
-from spirob_olr.optim import REFINERS, method_options, refine
-from spirob_olr.optim.registry import refiner_config
+from spirob_olr.learn.nearest import nearest_expert, nearest_indices
+from spirob_olr.optim import method_options, refine, refiner_spec
 from spirob_olr.problem import FunctionProblem
 
+REFINERS = load_config([], str(Path(__file__).resolve().parents[1] / "conf"))["refiners"]
+"""Every refiner's spec as the pipeline composes it (params.yaml's ``refiners``)."""
 METHODS = sorted(REFINERS)
 FIRST_BATCH = {"cmaes": 1, "de": 16, "nelder_mead": 1, "spsa": 3, "turbo": 1, "ws_cmaes": 1}
 """Rollouts in each method's first call of the objective (x0 is the first of them)."""
@@ -60,7 +60,8 @@ class Recording(FunctionProblem):
 
 
 def run(method, problem, budget=101, seed=0, scale=0.2, stop_on_success=False, **kw):
-    return refine(method, problem, X0, budget, seed, scale, stop_on_success, **{**options(method, problem.fn), **kw})
+    return refine(REFINERS[method], problem, X0, budget, seed, scale, stop_on_success, name=method,
+                  **{**options(method, problem.fn), **kw})
 
 
 @pytest.mark.parametrize("fn", [sphere, l1])
@@ -146,29 +147,29 @@ def test_the_common_scale_sets_the_first_steps(method):
 
 def test_unknown_method_is_named_with_the_known_ones():
     with pytest.raises(ValueError, match=r"'bobyqa'.*cmaes, de, nelder_mead, spsa, turbo, ws_cmaes"):
-        refine("bobyqa", FunctionProblem(sphere, BOX), X0, 10, 0, 0.2, False)
+        refiner_spec(REFINERS, "bobyqa")
 
 
 def test_bad_options_and_scale_are_named():
     with pytest.raises(ValueError, match=r"'nelder_mead'.*popsize.*accepts: none"):
-        refine("nelder_mead", FunctionProblem(sphere, BOX), X0, 10, 0, 0.2, False, popsize=8)
+        run("nelder_mead", FunctionProblem(sphere, BOX), budget=10, popsize=8)
     with pytest.raises(ValueError, match=r"'turbo'.*sigma0.*n_candidates"):
-        refine("turbo", FunctionProblem(sphere, BOX), X0, 10, 0, 0.2, False, sigma0=0.1)
+        run("turbo", FunctionProblem(sphere, BOX), budget=10, sigma0=0.1)
     with pytest.raises(ValueError, match=r"'ws_cmaes' needs option\(s\) source_x, source_costs"):
-        refine("ws_cmaes", FunctionProblem(sphere, BOX), X0, 10, 0, 0.2, False)
+        refine(REFINERS["ws_cmaes"], FunctionProblem(sphere, BOX), X0, 10, 0, 0.2, False, name="ws_cmaes")
     for method in METHODS:
         with pytest.raises(ValueError, match="scale"):
-            refine(method, FunctionProblem(sphere, BOX), X0, 10, 0, 1.5, False, **options(method))
+            run(method, FunctionProblem(sphere, BOX), budget=10, scale=1.5)
         with pytest.raises(ValueError, match="budget"):
-            refine(method, FunctionProblem(sphere, BOX), X0, 0, 0, 0.2, False, **options(method))
+            run(method, FunctionProblem(sphere, BOX), budget=0, scale=0.2)
 
 
 def test_method_options_list_each_methods_knobs():
-    assert method_options("cmaes") == {"popsize": False, "stall_generations": False, "restart_kick": False,
+    assert method_options(REFINERS["cmaes"]) == {"popsize": False, "stall_generations": False, "restart_kick": False,
                                        "restart_popsize_factor": False}
-    assert method_options("nelder_mead") == {}
-    assert method_options("ws_cmaes")["source_x"] is True
-    assert {"popsize", "max_train", "n_candidates"} <= set(method_options("turbo"))
+    assert method_options(REFINERS["nelder_mead"]) == {}
+    assert method_options(REFINERS["ws_cmaes"])["source_x"] is True
+    assert {"popsize", "max_train", "n_candidates"} <= set(method_options(REFINERS["turbo"]))
 
 
 def test_refiner_configs_are_the_one_source_of_each_methods_options():
@@ -176,12 +177,12 @@ def test_refiner_configs_are_the_one_source_of_each_methods_options():
     values (and the shared population) are conf/optimizer's, and a library default left in a target's
     signature agrees with conf/."""
     optimizer = load_config([], str(Path(__file__).resolve().parents[1] / "conf"))["optimizer"]
-    cmaes = refiner_config("cmaes")
+    cmaes = REFINERS["cmaes"]
     assert {k: cmaes[k] for k in ("popsize", "stall_generations", "restart_kick", "restart_popsize_factor")} == {
         k: optimizer[k] for k in ("popsize", "stall_generations", "restart_kick", "restart_popsize_factor")}
     assert METHODS == ["cmaes", "de", "nelder_mead", "spsa", "turbo", "ws_cmaes"]
     for method in METHODS:
-        spec = refiner_config(method)
+        spec = REFINERS[method]
         assert spec["_partial_"] is True
         params = inspect.signature(get_method(spec["_target_"])).parameters
         for key, value in spec.items():

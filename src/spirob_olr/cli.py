@@ -143,15 +143,23 @@ def check_solve_inputs(cfg: dict[str, Any]):
     """
     from .conditions import TaskCondition, overlaps_rest_pose
     from .config import scene_from_cfg, workspace_from_cfg
+    from .optim.registry import method_options
     from .pipeline.checks import check_config
     from .pipeline.settings import setting_of
 
     cfg = dict(cfg)
-    setting = cfg.pop("setting")  # solve's own keys (setting, refiner, warm_start); the rest is the pipeline's
-    cfg.pop("refiner")
+    setting = cfg.pop("setting")  # solve's own keys (setting, method, warm_start); the rest is the pipeline's
+    refiner = cfg.pop("method")
     warm_start = cfg.pop("warm_start")
     if setting not in (cfg.get("settings") or {}):
         raise InputError(f"setting={setting}: unknown setting; allowed: {', '.join(cfg.get('settings') or {})}")
+    if refiner not in (cfg.get("refiners") or {}):
+        raise InputError(f"method={refiner}: unknown refiner; allowed: {', '.join(cfg.get('refiners') or {})}")
+    needs = [name for name, required in method_options(cfg["refiners"][refiner]).items() if required]
+    if needs:
+        solo = [name for name, spec in cfg["refiners"].items() if not any(method_options(spec).values())]
+        raise InputError(f"method={refiner}: needs {', '.join(needs)} at run time (earlier solutions), which a "
+                         f"solve does not have; allowed: {', '.join(solo)}")
     budget = cfg.get("optimizer", {}).get("budget")
     if isinstance(budget, bool) or not isinstance(budget, int) or budget < 1:
         raise InputError(f"budget (optimizer.budget)={budget!r}: must be a positive integer number of rollouts")
@@ -194,14 +202,15 @@ def _check_warm_start(model_dir: Path, kind: str) -> None:
 
 
 def solve_and_report(cfg: dict[str, Any], out: Path) -> int:
-    """Solve the condition of ``cfg`` (conf/solve.yaml composed) with its ``refiner`` (conf/refiner, CMA-ES by
+    """Solve the condition of ``cfg`` (conf/solve.yaml composed) with the refiner ``method`` names (conf/refiner, CMA-ES by
     default; the common initial step is optimizer.sigma0) from the neutral p, or with ``warm_start`` (a trained
     model directory) from its ``model.start`` proposal; write it into ``out``; returns the exit status."""
     from .config import problem_from_cfg
     from .pipeline.solve import solve_with, write_solution
 
-    refiner, warm_start = cfg["refiner"], cfg["warm_start"]
+    refiner, warm_start = cfg["method"], cfg["warm_start"]
     cfg, condition = check_solve_inputs(cfg)
+    refiner = cfg["refiners"][refiner]
     engine = _engine(cfg)
     problem = problem_from_cfg(cfg, engine, condition)
     x0 = None  # the neutral start
@@ -263,7 +272,8 @@ class SweepSummary(Callback):
 
 
 def _refuse_options(options: Sequence[str]) -> int:
-    print(f"spirob-olr: error: unknown option(s) {list(options)}; config overrides look like key=value", file=sys.stderr)
+    print(f"spirob-olr: error: unknown option(s) {list(options)}; config overrides look like key=value",
+          file=sys.stderr)
     return EXIT_BAD_INPUT
 
 

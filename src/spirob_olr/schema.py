@@ -363,6 +363,7 @@ class Root:
     success: SuccessSchema = field(default_factory=SuccessSchema)
     actuation: ActuationSchema = field(default_factory=ActuationSchema)
     optimizer: OptimizerSchema = field(default_factory=OptimizerSchema)
+    refiners: Dict[str, Any] = MISSING  # name -> a Hydra instantiation spec (conf/refiner): no schema of its own
     model: ModelSchema = field(default_factory=ModelSchema)
     profile: ProfileSchema = field(default_factory=ProfileSchema)
     tracking: TrackingSchema = field(default_factory=TrackingSchema)

@@ -24,37 +24,32 @@ method's own step knob; the budget is spent in each method's own batches:
   best ``gamma`` fraction of ``source_x``). x0 alone, then generations of
   ``popsize``; ends early if the cmaes package's stop criteria fire.
 
-Method options (keyword arguments of :func:`refine` beyond the common ones) and their values are
-config: ``conf/refiner/<method>.yaml``, one file per method with the ``_target_`` that Hydra
-instantiates (``_partial_``), so CMA-ES is built like every other method; CMA-ES's values (and the
-population of de, turbo and ws_cmaes) are those of ``conf/optimizer/cmaes.yaml``. Keyword arguments of
-:func:`refine` override them; run-time data (WS-CMA-ES's ``source_x`` (n, d) raw p and ``source_costs``
-(n,)) is passed there too. ``spirob-olr solve refiner=de`` picks one for a solve.
+Each method is config: ``conf/refiner/<method>.yaml`` holds the ``_target_`` that Hydra instantiates
+(``_partial_``) and the method's options; ``conf/config.yaml`` composes them all under ``refiners``
+(params.yaml), so CMA-ES is built like every other method and its values (and the population of de,
+turbo and ws_cmaes) interpolate ``optimizer``. Callers hand a spec in (``cfg["refiners"][method]``, see
+:func:`refiner_spec`); keyword arguments of :func:`refine` override its options, and run-time data
+(WS-CMA-ES's ``source_x`` (n, d) raw p and ``source_costs`` (n,)) is passed there too.
+``spirob-olr solve refiner=de`` picks one for a solve.
 """
 
 from __future__ import annotations
 
-import functools
 import inspect
 from collections.abc import Mapping
-from pathlib import Path
 from typing import Any
 
 import numpy as np
+from hydra.utils import get_method, instantiate
 
 from ..problem import Problem
 from .base import RefineResult
 from .baselines import _check_scale, refine_ws_cmaes
 from .cmaes import CMAESConfig, refine_cmaes
 
-__all__ = ["REFINERS", "REFINER_CONF", "check_method", "method_options", "refiner_config", "refine",
-           "refine_with", "cmaes_refiner", "ws_cmaes_refiner"]
+__all__ = ["refiner_spec", "method_options", "refine", "cmaes_refiner", "ws_cmaes_refiner"]
 
 COMMON = ("problem", "x0", "budget", "seed", "scale", "stop_on_success", "judge_every", "desc")
-REFINER_CONF = Path(__file__).resolve().parents[3] / "conf"
-"""The repository's conf/ (editable installs); its refiner group holds one config per method."""
-REFINERS = tuple(sorted(p.stem for p in (REFINER_CONF / "refiner").glob("*.yaml")))
-"""The method names: the files of conf/refiner/."""
 
 
 def cmaes_refiner(problem: Problem, x0: np.ndarray, budget: int, seed: int, *, scale: float, popsize: int,
@@ -75,55 +70,44 @@ def ws_cmaes_refiner(problem: Problem, x0: np.ndarray, budget: int, seed: int, *
                            judge_every=judge_every)
 
 
-def check_method(method: str) -> None:
-    """ValueError naming ``method`` and the known ones unless it is one of :data:`REFINERS`."""
-    if method not in REFINERS:
-        raise ValueError(f"unknown optimizer method {method!r}; known: {', '.join(REFINERS)}")
-
-
-@functools.lru_cache(maxsize=None)
-def _composed_refiner(method: str) -> tuple[tuple[str, Any], ...]:
-    from hydra import compose, initialize_config_dir
-    from hydra.core.global_hydra import GlobalHydra
-    from omegaconf import OmegaConf
-
-    overrides = [f"+refiner={method}"]  # composed with the whole config: CMA-ES's values are the optimizer's
-    if GlobalHydra.instance().is_initialized():  # inside a Hydra app, whose search path holds conf/
-        cfg = compose(config_name="config", overrides=overrides)
-    else:
-        with initialize_config_dir(config_dir=str(REFINER_CONF), version_base="1.3"):
-            cfg = compose(config_name="config", overrides=overrides)
-    return tuple(OmegaConf.to_container(cfg.refiner, resolve=True).items())
-
-
-def refiner_config(method: str) -> dict[str, Any]:
-    """``conf/refiner/<method>.yaml`` composed and resolved: ``_target_``, ``_partial_`` and the options."""
-    check_method(method)
-    return dict(_composed_refiner(method))
+def refiner_spec(refiners: Mapping[str, Mapping[str, Any]], method: str) -> Mapping[str, Any]:
+    """The spec of ``method`` among ``refiners`` (``cfg["refiners"]``); ValueError naming it and the known ones."""
+    if method not in refiners:
+        raise ValueError(f"unknown optimizer method {method!r}; known: {', '.join(sorted(refiners))}")
+    return refiners[method]
 
 
 def _accepted(spec: Mapping[str, Any], given: Mapping[str, Any] = ()) -> dict[str, bool]:
     """The options the ``_target_`` of ``spec`` accepts beyond the common arguments: name -> required (set
     neither in ``spec`` nor in ``given``, and without a default)."""
-    from hydra.utils import get_method
-
     params = inspect.signature(get_method(spec["_target_"])).parameters
     return {n: p.default is inspect.Parameter.empty and n not in spec and n not in given
             for n, p in params.items() if n not in COMMON}
 
 
-def method_options(method: str) -> dict[str, bool]:
-    """The options ``method`` accepts beyond the common arguments: name -> required (not set in conf/)."""
-    return _accepted(refiner_config(method))
+def method_options(spec: Mapping[str, Any]) -> dict[str, bool]:
+    """The options the refiner ``spec`` accepts beyond the common arguments: name -> required (not set in it)."""
+    return _accepted(spec)
 
 
-def refine_with(spec: Mapping[str, Any], problem: Problem, x0: np.ndarray, budget: int, seed: int, scale: float,
-                stop_on_success: bool, judge_every: bool = True, desc: str = "", name: str = "",
-                **options) -> RefineResult:
-    """Refine with the refiner config ``spec`` (a ``conf/refiner`` node: ``_target_``, ``_partial_``, options);
-    ``options`` override its values. The other arguments are :func:`refine`'s; ``name`` labels errors."""
-    from hydra.utils import instantiate
+def refine(spec: Mapping[str, Any], problem: Problem, x0: np.ndarray, budget: int, seed: int, scale: float,
+           stop_on_success: bool, judge_every: bool = True, desc: str = "", name: str = "",
+           **options) -> RefineResult:
+    """Refine from ``x0`` ((d,) raw p) with the refiner ``spec`` (a ``conf/refiner`` node: ``_target_``,
+    ``_partial_``, options; e.g. ``refiner_spec(cfg["refiners"], "de")``).
 
+    Args:
+        budget: rollouts at most, x0 included (evaluation 1).
+        seed: the run's seed (same seed, same run).
+        scale: initial step in unit-box coordinates, in (0, 1]; how each
+            method uses it is tabled in this module's docstring.
+        stop_on_success: stop at the first candidate passing the success test.
+        judge_every: False judges only the start and the final best.
+        desc: progress-bar label (default: the method's).
+        name: the method's name in error messages (default: the ``_target_``).
+        options: the method's own options, over the spec's values; unknown or missing ones raise ValueError
+            naming them.
+    """
     name = name or spec["_target_"]
     accepted = _accepted(spec, options)
     unknown = sorted(set(options) - set(accepted))
@@ -139,22 +123,3 @@ def refine_with(spec: Mapping[str, Any], problem: Problem, x0: np.ndarray, budge
     refiner = instantiate({k: v for k, v in spec.items() if k not in options})
     return refiner(problem, x0, budget, seed, scale=scale, stop_on_success=stop_on_success, judge_every=judge_every,
                    **({"desc": desc} if desc else {}), **options)
-
-
-def refine(method: str, problem: Problem, x0: np.ndarray, budget: int, seed: int, scale: float,
-           stop_on_success: bool, judge_every: bool = True, desc: str = "", **method_options) -> RefineResult:
-    """Refine from ``x0`` ((d,) raw p) with the refiner named ``method`` (one of :data:`REFINERS`).
-
-    Args:
-        budget: rollouts at most, x0 included (evaluation 1).
-        seed: the run's seed (same seed, same run).
-        scale: initial step in unit-box coordinates, in (0, 1]; how each
-            method uses it is tabled in this module's docstring.
-        stop_on_success: stop at the first candidate passing the success test.
-        judge_every: False judges only the start and the final best.
-        desc: progress-bar label (default: the method's name).
-        method_options: the method's own options, over its ``conf/refiner``
-            values (module docstring); unknown or missing ones raise ValueError naming them.
-    """
-    return refine_with(refiner_config(method), problem, x0, budget, seed, scale, stop_on_success, judge_every, desc,
-                       name=method, **method_options)

@@ -15,15 +15,14 @@ import numpy as np
 
 from ..actuation import neutral_p
 from ..conditions import TaskCondition
-from ..config import cmaes_from_cfg, problem_from_cfg, scene_from_cfg
-from ..optim import refine_cmaes
-from ..optim.registry import method_options as registry_options
-from ..optim.registry import refine
+from ..config import problem_from_cfg, scene_from_cfg
+from ..optim.registry import refine, refiner_spec
 from ..sim.cache import cached_engine
 
 __all__ = ["refine_job", "condition_seed", "identity_seed", "result_config", "RESULT_SECTIONS"]
 
-RESULT_SECTIONS = ("robot", "object", "sim", "objective", "success", "actuation", "optimizer", "horizon_s")
+RESULT_SECTIONS = ("robot", "object", "sim", "objective", "success", "actuation", "optimizer", "refiners",
+                   "horizon_s")
 """Config sections that determine a per-condition result, given the job's own inputs (condition, budget,
 seed, start, method, cost overrides). Everything else is either such an input already (``seed``, the
 ``profile`` budgets, ``settings.<name>`` inside the condition, ``model`` through the start) or cannot change
@@ -62,13 +61,13 @@ def refine_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, 
                x0: Optional[Sequence[float]] = None, cost_overrides: Optional[Mapping[str, Any]] = None,
                method: str = "cmaes", method_options: Optional[Mapping[str, Any]] = None,
                nthread: Optional[int] = None) -> dict:
-    """One refiner (default CMA-ES, configured by ``optimizer``) on one condition from ``x0``; returns its record.
+    """One refiner (default CMA-ES) on one condition from ``x0``; returns its record.
 
     ``x0`` defaults to the neutral start. ``method`` names a refiner of
-    :data:`spirob_olr.optim.REFINERS` other than CMA-ES (the baselines): it
-    gets the same start, budget and initial scale (``optimizer.sigma0``) and,
-    where it batches, the same population size; ``method_options`` are its own
-    options (e.g. WS-CMA-ES's source solutions). ``cost_overrides`` replace
+    ``cfg["refiners"]`` (conf/refiner); every method gets the same start,
+    budget and initial scale (``optimizer.sigma0``) and, where it batches, the
+    same population size (its spec interpolates ``optimizer.popsize``);
+    ``method_options`` are run-time options (e.g. WS-CMA-ES's source solutions). ``cost_overrides`` replace
     objective weights (the ablations). ``cfg`` needs the :data:`RESULT_SECTIONS`
     (see :func:`result_config`); ``nthread`` (MuJoCo threads per rollout batch,
     no effect on the result) defaults to ``cfg["parallel"]["nthread"]``, else 1. The record
@@ -88,15 +87,10 @@ def refine_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, 
     x_start = neutral_p() if x0 is None else np.asarray(x0, dtype=float)
     # stopping at the first success keeps that candidate; a full-budget run keeps the best found
     # (the paper's p^CMA) and judges only it
-    if method == "cmaes":
-        res = refine_cmaes(problem, x_start, int(budget), int(seed), cmaes_from_cfg(cfg), stop_on_success,
-                           desc=cond.condition_id, judge_every=stop_on_success)
-    else:
-        options = dict(method_options or {})
-        if "popsize" in registry_options(method):
-            options.setdefault("popsize", int(cfg["optimizer"]["popsize"]))
-        res = refine(method, problem, x_start, int(budget), int(seed), float(cfg["optimizer"]["sigma0"]),
-                     stop_on_success, judge_every=stop_on_success, desc=f"{method} {cond.condition_id}", **options)
+    res = refine(refiner_spec(cfg["refiners"], method), problem, x_start, int(budget), int(seed),
+                 float(cfg["optimizer"]["sigma0"]), stop_on_success, judge_every=stop_on_success,
+                 desc=cond.condition_id if method == "cmaes" else f"{method} {cond.condition_id}", name=method,
+                 **dict(method_options or {}))
     wall = time.perf_counter() - start
     if stop_on_success:
         solution, success = (res.success_x if res.success else res.best_x), res.success

@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import csv
-import dataclasses
 import json
 import time
 from dataclasses import dataclass
@@ -15,14 +14,14 @@ import numpy as np
 from omegaconf import OmegaConf
 
 from ..actuation import neutral_p, tendon_commands
-from ..optim import CMAESConfig, RefineResult
-from ..optim.registry import refine_with, refiner_config
+from ..optim import RefineResult
+from ..optim.registry import refine
 from ..problem import Problem
 from ..verdict import judge_kept
 from ..viz import plot_rollout
 from .parallel import write_json_atomic
 
-__all__ = ["SolveResult", "solve_with", "solve_condition", "write_solution", "commands_at_rate", "SWEEP_FIELDS", "sweep_rows",
+__all__ = ["SolveResult", "solve_with", "write_solution", "commands_at_rate", "SWEEP_FIELDS", "sweep_rows",
            "write_sweep_summary"]
 
 
@@ -39,19 +38,12 @@ class SolveResult:
 
 def solve_with(problem: Problem, refiner: Mapping[str, Any], budget: int, seed: int, scale: float,
                stop_on_success: bool = True, x0: Optional[np.ndarray] = None, **options) -> SolveResult:
-    """The refiner config ``refiner`` (a ``conf/refiner`` node, e.g. a solve's ``refiner``) from ``x0``
+    """The refiner spec ``refiner`` (e.g. ``cfg["refiners"]["cmaes"]``, a conf/refiner node) from ``x0``
     (default: the neutral start) within ``budget`` rollouts; ``scale`` is the common initial step (unit box)."""
     start = time.perf_counter()
-    res = refine_with(refiner, problem, neutral_p() if x0 is None else x0, budget, seed, scale, stop_on_success,
+    res = refine(refiner, problem, neutral_p() if x0 is None else x0, budget, seed, scale, stop_on_success,
                       desc=problem.condition.condition_id, **options)
     return SolveResult(res, time.perf_counter() - start)
-
-
-def solve_condition(problem: Problem, config: CMAESConfig, budget: int, seed: int, stop_on_success: bool = True,
-                    x0: Optional[np.ndarray] = None) -> SolveResult:
-    """CMA-ES with ``config`` (e.g. ``config.cmaes_from_cfg``): :func:`solve_with` of conf/refiner/cmaes.yaml."""
-    options = {k: v for k, v in dataclasses.asdict(config).items() if k != "sigma0"}
-    return solve_with(problem, refiner_config("cmaes"), budget, seed, config.sigma0, stop_on_success, x0, **options)
 
 
 def commands_at_rate(problem: Problem, params: np.ndarray, rate_hz: float = 100.0) -> tuple[np.ndarray, np.ndarray]:
