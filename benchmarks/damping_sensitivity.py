@@ -17,7 +17,6 @@ For each damping ratio zeta (``robot.damping_ratio``), at the configured timeste
 from __future__ import annotations
 
 import argparse
-import dataclasses
 
 import numpy as np
 

@@ -3,9 +3,16 @@
 
 import sys
 
-from common import (MODEL_DIR, ROOT, load_params, log_condition_run, metric_files, read_conditions, stage_run,
-                    write_refine_metrics)
-
+from common import (
+    MODEL_DIR,
+    ROOT,
+    load_params,
+    log_condition_run,
+    metric_files,
+    read_conditions,
+    stage_run,
+    write_refine_metrics,
+)
 from spirob_olr.pipeline.comparisons import run_ablation
 from spirob_olr.pipeline.warmstart import load_warm_start
 

@@ -1,7 +1,6 @@
 """DVC stage: the configured spiral design -> MJCF scene and unit table."""
 
 from common import ROOT, load_params, stage_run, write_json
-
 from spirob_olr.config import scene_from_cfg
 from spirob_olr.robot import build_scene
 

@@ -3,9 +3,17 @@
 import sys
 
 import numpy as np
-from common import (ROOT, load_params, log_condition_run, log_metrics, metric_files, read_conditions, stage_run,
-                    write_json)
 
+from common import (
+    ROOT,
+    load_params,
+    log_condition_run,
+    log_metrics,
+    metric_files,
+    read_conditions,
+    stage_run,
+    write_json,
+)
 from spirob_olr.pipeline.experts import generate_experts, summarize
 
 

@@ -17,7 +17,6 @@ import time
 from pathlib import Path
 
 from common import ROOT, load_params, log_metrics, metric_files, stage_run, write_json
-
 from spirob_olr.config import scene_from_cfg
 from spirob_olr.hardware.pipeline import hardware_summary, run_hardware_protocol
 from spirob_olr.hardware.report import hardware_report

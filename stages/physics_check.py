@@ -1,8 +1,8 @@
 """DVC stage: physics card of the configured scene (metrics + probe-grasp figure)."""
 
 import matplotlib.pyplot as plt
-from common import ROOT, load_params, stage_run, write_json
 
+from common import ROOT, load_params, stage_run, write_json
 from spirob_olr.config import scene_from_cfg
 from spirob_olr.pipeline.physics import PROBE_OBJECT, physics_card
 from spirob_olr.viz import plot_rollout

@@ -3,9 +3,17 @@ refine_eval's budget."""
 
 import sys
 
-from common import (ROOT, load_params, log_condition_run, metric_files, nn_starts, read_conditions,
-                    read_expert_records, stage_run, write_refine_metrics)
-
+from common import (
+    ROOT,
+    load_params,
+    log_condition_run,
+    metric_files,
+    nn_starts,
+    read_conditions,
+    read_expert_records,
+    stage_run,
+    write_refine_metrics,
+)
 from spirob_olr.pipeline.comparisons import run_baseline
 
 

@@ -3,9 +3,16 @@
 
 import sys
 
-from common import (ROOT, load_params, log_condition_run, metric_files, read_conditions, stage_run, warm_starts,
-                    write_refine_metrics)
-
+from common import (
+    ROOT,
+    load_params,
+    log_condition_run,
+    metric_files,
+    read_conditions,
+    stage_run,
+    warm_starts,
+    write_refine_metrics,
+)
 from spirob_olr.pipeline.refine import refine_conditions
 
 

@@ -1,8 +1,8 @@
 """DVC stage: the generated markdown reports and their figures, with the paper's numbers beside ours."""
 
 import numpy as np
-from common import ROOT, load_params, read_conditions, read_json, stage_run, write_json
 
+from common import ROOT, load_params, read_conditions, read_json, stage_run, write_json
 from spirob_olr.conditions import ReachMap
 from spirob_olr.pipeline.figures import anytime_rows, report_figures
 from spirob_olr.pipeline.parallel import read_records
@@ -34,7 +34,8 @@ def figures_section(task: str, paths: dict, settings: list[str]) -> str:
 def report(cfg: dict) -> None:
     metrics, timing = ROOT / "metrics", ROOT / "metrics" / "timing"
     settings = cfg["profile"]["settings"]
-    conditions, warmstart = read_json(metrics / "conditions.json"), read_json(ROOT / "models" / "warmstart" / "validation.json")
+    conditions = read_json(metrics / "conditions.json")
+    warmstart = read_json(ROOT / "models" / "warmstart" / "validation.json")
     train_timing = read_json(timing / "warmstart.json")
     verify = cfg["success"]["verify_timestep_divisor"]
 

@@ -1,7 +1,6 @@
 """DVC stage: reach map and seeded training / test conditions of every setting of the profile."""
 
 from common import ROOT, load_params, stage_run, write_json
-
 from spirob_olr.pipeline.sampling import build_reach_map, condition_sets
 from spirob_olr.viz.workspace import plot_conditions
 

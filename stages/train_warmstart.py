@@ -9,17 +9,16 @@ task-conditioned model (held-out error per task), and reports it.
 import shutil
 
 import numpy as np
-from common import ROOT, load_params, log_metrics, read_expert_records, stage_run, write_json
 
+from common import ROOT, load_params, log_metrics, read_expert_records, stage_run, write_json
 from spirob_olr.config import bounds_from_cfg
+from spirob_olr.learn.compare import compare_joint_vs_separate
 from spirob_olr.learn.config import WarmStartConfig
 from spirob_olr.learn.train import train_warmstart
-from spirob_olr.learn.compare import compare_joint_vs_separate
 from spirob_olr.pipeline.experts import expert_dataset
 from spirob_olr.pipeline.warmstart import save_training_pairs, training_records
 from spirob_olr.strict import from_mapping
 from spirob_olr.tracking import tracking_uri
-
 
 VALIDATION_FILE = "validation.json"
 """The model directory's validation figures (per parameter group, joint vs separate models)."""

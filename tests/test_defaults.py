@@ -11,8 +11,15 @@ import pytest
 from spirob_olr.actuation import DEFAULT_BOUNDS, MotorSpec, ParamBounds
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import Workspace
-from spirob_olr.hardware.spec import (CameraSpec, DynamixelSpec, ExportSpec, HardwareConfig, ObstaclePlan,
-                                      TrackerSpec, TrialPlan)
+from spirob_olr.hardware.spec import (
+    CameraSpec,
+    DynamixelSpec,
+    ExportSpec,
+    HardwareConfig,
+    ObstaclePlan,
+    TrackerSpec,
+    TrialPlan,
+)
 from spirob_olr.learn.config import WarmStartConfig
 from spirob_olr.objectives import ObjectiveWeights
 from spirob_olr.optim.cmaes import CMAESConfig

@@ -22,11 +22,24 @@ from hypothesis import strategies as st
 from spirob_olr.actuation import DEFAULT_BOUNDS, tendon_commands
 from spirob_olr.conditions import TaskCondition, overlaps_rest_pose
 from spirob_olr.hardware.drivers import DriverError, DynamixelDriver, MotorDriver, SimTwinDriver, VirtualClock
-from spirob_olr.hardware.export import (export_p, export_profile, peak_rate_mm_s, read_trial_csv, sample_rate_mm_s,
-                                        write_trial_csv, zoh_commands)
+from spirob_olr.hardware.export import (
+    export_p,
+    export_profile,
+    peak_rate_mm_s,
+    read_trial_csv,
+    sample_rate_mm_s,
+    write_trial_csv,
+    zoh_commands,
+)
 from spirob_olr.hardware.runner import execute_trial
-from spirob_olr.hardware.spec import (DynamixelSpec, ExportSpec, HardwareError, ObstaclePlan, TrialPlan,
-                                      hardware_from_cfg)
+from spirob_olr.hardware.spec import (
+    DynamixelSpec,
+    ExportSpec,
+    HardwareError,
+    ObstaclePlan,
+    TrialPlan,
+    hardware_from_cfg,
+)
 from spirob_olr.hardware.trials import place_obstacle, select_trials
 from spirob_olr.hardware.verify import reverify
 from spirob_olr.pipeline.physics import PROBE_OBJECT

@@ -10,12 +10,12 @@ from pathlib import Path
 import pytest
 import yaml
 from mlflow.tracking import MlflowClient
-from test_pipeline import _copy_repo
-from test_stop import _env
 
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.pipeline.checks import check_config
 from spirob_olr.tracking import flatten_params
+from test_pipeline import _copy_repo
+from test_stop import _env
 
 GRASPS = [(-0.04, 0.40), (-0.12, 0.15)]
 

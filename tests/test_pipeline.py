@@ -10,8 +10,8 @@ from pathlib import Path
 
 import numpy as np
 import pytest
-from hydra.errors import ConfigCompositionException
 import yaml
+from hydra.errors import ConfigCompositionException
 
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
@@ -36,7 +36,8 @@ def items(cfg, budget=20):
 
 
 def strip_time(records):
-    return [{k: v for k, v in r.items() if k not in ("wall_time_s", "checksum")} for r in records]  # checksum: of the time too
+    # the checksum covers the wall time too
+    return [{k: v for k, v in r.items() if k not in ("wall_time_s", "checksum")} for r in records]
 
 
 def test_finished_conditions_are_reused_and_stale_ones_recomputed(cfg, tmp_path, monkeypatch):

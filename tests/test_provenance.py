@@ -23,7 +23,8 @@ REPORT_PY = """import yaml
 from pathlib import Path
 from spirob_olr.pipeline.provenance import provenance_header, stamp
 cfg = yaml.safe_load(open('params.yaml'))
-Path('report.md').write_text(stamp('# Report\\n\\n' + Path('a.txt').read_text(), provenance_header(Path('.'), cfg, 'report')))
+text = '# Report\\n\\n' + Path('a.txt').read_text()
+Path('report.md').write_text(stamp(text, provenance_header(Path('.'), cfg, 'report')))
 """
 
 

@@ -65,6 +65,7 @@ def test_a_pull_without_the_remote_content_fails_loudly(pushed, tmp_path):
         path.unlink() if path.is_file() else path.rmdir()
     clone = tmp_path / "clone"
     _run(["git", "clone", "-q", str(project), str(clone)], tmp_path)
+    path = f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"
     pulled = subprocess.run(["dvc", "pull"], cwd=clone, capture_output=True, text=True,
-                            env={**os.environ, "PATH": f"{Path(sys.executable).parent}{os.pathsep}{os.environ['PATH']}"})
+                            env={**os.environ, "PATH": path})
     assert pulled.returncode != 0 and not (clone / "records").exists()

@@ -16,10 +16,10 @@ from pathlib import Path
 import psutil
 import pytest
 from mlflow.tracking import MlflowClient
-from test_pipeline import _copy_repo
 
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.pipeline.stopping import StopRequested
+from test_pipeline import _copy_repo
 
 ROOT = Path(__file__).resolve().parents[1]
 GRASPS = [(-0.04, 0.40), (-0.12, 0.15), (0.05, 0.30), (0.10, 0.20), (-0.08, 0.25), (0.02, 0.35)]

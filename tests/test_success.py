@@ -6,8 +6,7 @@ import pytest
 from spirob_olr.objectives import ObjectiveWeights, a_wrap, grasp_cost
 from spirob_olr.pipeline.physics import PROBE_OBJECT, ramp_commands
 from spirob_olr.sim import Trajectory
-from spirob_olr.success import (GraspSuccessSpec, angular_coverage_rad, grasp_enclosure, grasp_retention,
-                                grasp_success)
+from spirob_olr.success import GraspSuccessSpec, angular_coverage_rad, grasp_enclosure, grasp_retention, grasp_success
 
 
 @pytest.fixture(scope="module")

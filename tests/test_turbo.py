@@ -7,11 +7,9 @@ import numpy as np
 import pytest
 import torch
 
-from boxes import D, SHIFT, X0, Box
-
+from boxes import SHIFT, X0, Box, D
 from spirob_olr.optim.turbo import TrustRegion, refine_turbo
 from spirob_olr.problem import FunctionProblem
-
 
 BOX = Box(np.full(D, -1.0), np.full(D, 1.0))
 

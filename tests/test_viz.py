@@ -15,10 +15,20 @@ from spirob_olr.learn.train import train_warmstart  # noqa: E402
 from spirob_olr.problem import Problem  # noqa: E402
 from spirob_olr.robot import SceneSpec  # noqa: E402
 from spirob_olr.sim import RolloutEngine  # noqa: E402
-from spirob_olr.viz import (anytime_curve, anytime_table, pick_record, plot_anytime,  # noqa: E402
-                            plot_command_profiles, plot_execution_sequences, plot_training_curves,
-                            plot_workspace_map, plot_workspace_maps, release_velocities, replay_records,
-                            save_figure)
+from spirob_olr.viz import (  # noqa: E402
+    anytime_curve,
+    anytime_table,
+    pick_record,
+    plot_anytime,
+    plot_command_profiles,
+    plot_execution_sequences,
+    plot_training_curves,
+    plot_workspace_map,
+    plot_workspace_maps,
+    release_velocities,
+    replay_records,
+    save_figure,
+)
 from spirob_olr.viz.common import FAILURE_COLOR, SUCCESS_COLOR  # noqa: E402
 from spirob_olr.viz.snapshots import snapshot_indices  # noqa: E402
 

@@ -202,7 +202,8 @@ def _check_warm_start(model_dir: Path, kind: str) -> None:
 
 
 def solve_and_report(cfg: dict[str, Any], out: Path) -> int:
-    """Solve the condition of ``cfg`` (conf/solve.yaml composed) with the refiner ``method`` names (conf/refiner, CMA-ES by
+    """Solve the condition of ``cfg`` (conf/solve.yaml composed) with the refiner ``method`` names
+    (conf/refiner, CMA-ES by
     default; the common initial step is optimizer.sigma0) from the neutral p, or with ``warm_start`` (a trained
     model directory) from its ``model.start`` proposal; write it into ``out``; returns the exit status."""
     from .config import problem_from_cfg

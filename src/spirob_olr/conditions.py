@@ -24,9 +24,9 @@ from typing import Optional, Union
 import numpy as np
 from scipy.ndimage import distance_transform_edt
 
-from .strict import from_mapping
 from .robot.design import UnitGeometry
 from .robot.mjcf import OBSTACLE_PARKED_X_M, ObstacleSpec
+from .strict import from_mapping
 
 __all__ = [
     "ConditionError",

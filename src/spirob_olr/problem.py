@@ -14,8 +14,17 @@ import numpy as np
 
 from .actuation import PHASE_WIDTH, MotorSpec, ParamBounds, executed_commands
 from .conditions import TaskCondition
-from .objectives import (ObjectiveWeights, find_release, grasp_cost, hold_fraction, hold_window_steps,
-                         release_direction_error_deg, throw_cost, throw_success, v_rel)
+from .objectives import (
+    ObjectiveWeights,
+    find_release,
+    grasp_cost,
+    hold_fraction,
+    hold_window_steps,
+    release_direction_error_deg,
+    throw_cost,
+    throw_success,
+    v_rel,
+)
 from .sim.engine import RolloutEngine, Trajectory
 from .success import GraspSuccessSpec, grasp_success
 
@@ -108,7 +117,8 @@ class Problem:
         return (self.condition.object_x_m, self.condition.object_z_m)
 
     def commands(self, params: np.ndarray) -> np.ndarray:
-        """(nbatch, nstep, 2) cable commands the motors execute at every physics step for parameter vectors (nbatch, 24)."""
+        """(nbatch, nstep, 2) cable commands the motors execute at every physics step, for parameter vectors
+        (nbatch, 24)."""
         return executed_commands(np.atleast_2d(params), self.times, self.horizon_s, self.phase_width, self.motor)
 
     def rollout(self, params: np.ndarray) -> Trajectory:

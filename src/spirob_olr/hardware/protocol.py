@@ -30,15 +30,15 @@ from typing import Any, Mapping, Optional
 import numpy as np
 
 from ..config import grasp_spec_from_cfg, problem_from_cfg, scene_from_cfg
-from ..objectives import find_release
 from ..jsonio import write_json_atomic
+from ..objectives import find_release
 from ..sim.cache import cached_engine
+from ..verdict import judge_replay
 from .drivers import SimTwinDriver, VirtualClock
 from .export import export_p, manifest_entry, write_trial_csv
 from .runner import execute_trial, write_log
 from .spec import HardwareConfig
 from .trials import Trial
-from ..verdict import judge_replay
 from .verify import reverify
 from .video_eval import VideoEvaluation, evaluate_video
 

@@ -5,8 +5,14 @@ from __future__ import annotations
 import math
 from typing import Any, Mapping
 
-from ..config import (bounds_from_cfg, cmaes_from_cfg, grasp_spec_from_cfg, scene_from_cfg, weights_from_cfg,
-                      workspace_from_cfg)
+from ..config import (
+    bounds_from_cfg,
+    cmaes_from_cfg,
+    grasp_spec_from_cfg,
+    scene_from_cfg,
+    weights_from_cfg,
+    workspace_from_cfg,
+)
 from ..errors import ConfigError
 from ..schema import validate_config
 from .comparisons import ABLATIONS, BASELINES

@@ -14,8 +14,18 @@ from typing import Any, Mapping, Sequence
 from ..conditions import ReachMap, TaskCondition
 from ..config import problem_from_cfg, scene_from_cfg
 from ..sim.engine import RolloutEngine
-from ..viz import (anytime_table, pick_record, plot_anytime, plot_command_profiles, plot_execution_sequences,
-                   plot_training_curves, plot_workspace_map, release_velocities, replay_record, save_figure)
+from ..viz import (
+    anytime_table,
+    pick_record,
+    plot_anytime,
+    plot_command_profiles,
+    plot_execution_sequences,
+    plot_training_curves,
+    plot_workspace_map,
+    release_velocities,
+    replay_record,
+    save_figure,
+)
 
 __all__ = ["report_figures", "anytime_rows"]
 

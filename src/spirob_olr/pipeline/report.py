@@ -3,7 +3,6 @@
 from __future__ import annotations
 
 import math
-
 from typing import Any, Mapping, Optional
 
 from ..actuation import PARAM_LAYOUT
@@ -290,7 +289,8 @@ def _difference_text(rate: float, paper_rate: float, median: Optional[float], pr
 
 
 METHOD_LABELS = {"mlp_cmaes": "CMA-ES + NN (the paper's method)", "de": "DE + NN", "spsa": "SPSA + NN",
-                 "turbo": "TuRBO-1 + NN", "nelder_mead": "Nelder-Mead + NN", "ws_cmaes": "WS-CMA-ES (experts as source)",
+                 "turbo": "TuRBO-1 + NN", "nelder_mead": "Nelder-Mead + NN",
+                 "ws_cmaes": "WS-CMA-ES (experts as source)",
                  "nearest_cmaes": "CMA-ES + nearest expert"}
 PAPER_TABLE_III = {"mlp_start": (492, 500, 41.3), "no_wrap": (214, 500, 93.0), "no_gap": (310, 500, 64.5),
                    "no_nn": (393, 500, 73.7)}
