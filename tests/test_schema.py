@@ -51,6 +51,8 @@ def test_a_key_a_group_file_leaves_out_is_missing_and_named(tmp_path):
     assert OmegaConf.missing_keys(cfg) == {"robot.damping_ratio"}  # not SpiralDesign's default
     with pytest.raises(ConfigError, match=r"robot\.damping_ratio"):
         validate_config(OmegaConf.to_container(cfg))
+    with pytest.raises(Exception, match=r"robot\.damping_ratio"):  # the CLI's composition refuses it too
+        load_config([], str(conf))
 
 
 def test_a_wrong_type_fails_at_composition():

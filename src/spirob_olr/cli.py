@@ -52,7 +52,7 @@ def load_config(overrides: Sequence[str] = (), config_dir: Optional[str] = None,
 
     with initialize_config_dir(config_dir=str(find_config_dir(config_dir)), version_base="1.3"):
         cfg = compose(config_name=config_name, overrides=list(overrides))
-    return OmegaConf.to_container(cfg, resolve=True)
+    return OmegaConf.to_container(cfg, resolve=True, throw_on_missing=True)  # a key a group file omits fails here
 
 
 def _engine(cfg: dict[str, Any]):
