@@ -11,17 +11,18 @@ For each damping ratio zeta (``robot.damping_ratio``), at the configured timeste
   percentile and maximum (m/s). The paper's hardware, under 80 mm/s,
   released at 0.56-0.96 m/s.
 
-    python benchmarks/damping_sensitivity.py [--ratios 0.13 0.3 0.6 1.0 1.5] [--samples 48] [overrides...]
+    python benchmarks/damping_sensitivity.py [benchmark.ratios=[0.13,0.3,0.6,1.0,1.5]] [benchmark.samples=48]
+        [benchmark.seed=0] [benchmark.report_dir=reports/benchmarks] [overrides...] [--multirun]
+
+A Hydra app (defaults: conf/benchmark/damping_sensitivity.yaml): overrides are any config key (e.g.
+sim.timestep_s=0.001); --multirun sweeps, every job rewriting the report.
 """
 
 from __future__ import annotations
 
-import argparse
-
 import numpy as np
 
-from report_io import uniform_params, write_benchmark_report
-from spirob_olr.cli import load_config
+from report_io import benchmark_main, uniform_params, write_benchmark_report
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.sim import RolloutEngine
@@ -64,27 +65,24 @@ def measure(cfg, zeta: float, params: np.ndarray) -> dict:
     return row
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--ratios", type=float, nargs="+", default=[0.13, 0.3, 0.6, 1.0, 1.5])
-    parser.add_argument("--samples", type=int, default=48)
-    parser.add_argument("--seed", type=int, default=0)
-    args, overrides = parser.parse_known_args()
-    cfg = load_config(overrides)
-    params = uniform_params(cfg, args.samples, args.seed)
+@benchmark_main("damping_sensitivity")
+def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
+    """Measure every damping ratio of ``benchmark.ratios``; print and report the table."""
+    params = uniform_params(cfg, opts["samples"], opts["seed"])
     rows = []
-    for zeta in args.ratios:
+    for zeta in opts["ratios"]:
         rows.append(measure(cfg, zeta, params))
         print(" ".join(f"{k}={v}" for k, v in rows[-1].items()), flush=True)
     motor = cfg["actuation"]["motor"]
     write_benchmark_report(
         "damping_sensitivity", cfg, overrides,
         intro=(f"Tip deviation (mm) at dt = {cfg['sim']['timestep_s'] * 1e3:g} ms against dt / 4 for hand-written "
-               f"commands on ideal motors; release speeds of {args.samples} uniform random p (seed {args.seed}) on "
+               f"commands on ideal motors; release speeds of {opts['samples']} uniform random p "
+               f"(seed {opts['seed']}) on "
                f"{len(THROWS)} throw conditions under the motors ({motor['command_rate_hz']:g} Hz, "
                f"{motor['rate_limit_mm_s']} mm/s). The configured ratio is {cfg['robot']['damping_ratio']}; the "
                "identified real SpiRob's is about 0.13; the paper's hardware released at 0.56-0.96 m/s."),
-        rows=rows)
+        rows=rows, report_dir=opts["report_dir"])
 
 
 if __name__ == "__main__":

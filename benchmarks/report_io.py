@@ -1,6 +1,10 @@
-"""Shared by the benchmarks: their random parameter draws, and their reports.
+"""Shared by the benchmarks: their Hydra app, their random parameter draws, and their reports.
 
-Benchmarks write their own figures: reports/benchmarks/<name>.{json,md}, indexed in reports/benchmarks.md.
+Every benchmark is a Hydra app (:func:`benchmark_main`) on conf/benchmark/<name>.yaml: the pipeline's config
+(conf/config.yaml) plus the benchmark's own options under ``benchmark:``, with Hydra's command line, e.g.
+``python benchmarks/timestep_sensitivity.py benchmark.samples=48 --multirun robot.damping_ratio=0.6,1.0``.
+Benchmarks write their own figures: <benchmark.report_dir>/<name>.{json,md} (reports/benchmarks/ by
+default), indexed in <benchmark.report_dir>.md (reports/benchmarks.md).
 
 Figures are never pasted by hand: every run of a benchmark rewrites its
 report with the commit, the overrides it ran with and the time it ran.
@@ -11,16 +15,124 @@ from __future__ import annotations
 import datetime
 import json
 import math
+import os
 import subprocess
+import sys
 from pathlib import Path
-from typing import Any, Mapping, Sequence
+from typing import Any, Callable, Mapping, Optional, Sequence
 
 import numpy as np
+import yaml
 
+from spirob_olr.cli import EXIT_BAD_INPUT, InputError, input_error_line, load_config, solve_jobs
 from spirob_olr.config import bounds_from_cfg
 
 ROOT = Path(__file__).resolve().parents[1]
-OUT = ROOT / "reports" / "benchmarks"
+CONF = ROOT / "conf"
+
+# task(cfg, opts, overrides): the pipeline config (without `benchmark`), the checked options, the job's overrides
+Task = Callable[[dict, dict, list], None]
+
+
+def _checked(key: str, value: Any, default: Any, allowed: Optional[Sequence[str]]) -> Any:
+    """``value`` of option ``key`` if it has the type of ``default`` (a float option takes an int, as a float;
+    a null default anything; a list's items that of its first item) and is one of ``allowed``; else InputError."""
+    if isinstance(default, list):
+        if not isinstance(value, list):
+            raise InputError(f"{key}={value!r}: wrong type {type(value).__name__}; allowed: a list like {default}")
+        return [_checked(key, item, default[0] if default else None, allowed) for item in value]
+    if default is None:
+        return value
+    want = float if isinstance(default, float) else type(default)
+    if want is float and isinstance(value, int) and not isinstance(value, bool):
+        value = float(value)
+    if not isinstance(value, want) or (isinstance(value, bool) and want is not bool):
+        raise InputError(f"{key}={value!r}: wrong type {type(value).__name__}; allowed: a value of type "
+                         f"{want.__name__}")
+    if allowed is not None and value not in allowed:
+        raise InputError(f"{key}={value!r}: not a known value; allowed: {', '.join(allowed)}")
+    return value
+
+
+def check_options(name: str, opts: Mapping[str, Any],
+                  choices: Optional[Mapping[str, Sequence[str]]] = None) -> dict[str, Any]:
+    """The composed ``benchmark`` options of benchmark ``name``, checked against the types of the values in
+    conf/benchmark/<name>.yaml (and ``choices``: the allowed values of an option); raises InputError naming
+    the key. Unknown keys never get here: composition refuses them."""
+    defaults = yaml.safe_load((CONF / "benchmark" / f"{name}.yaml").read_text())["benchmark"]
+    return {key: _checked(f"benchmark.{key}", value, defaults.get(key), (choices or {}).get(key))
+            for key, value in opts.items()}
+
+
+def _check_jobs(name: str, config_name: str, choices: Optional[Mapping[str, Sequence[str]]]) -> None:
+    """Compose and check the options of every job of the command line (a sweep expanded, as Hydra's basic
+    sweeper does); on a bad one print one line naming the key and exit with status 2. Hydra's --help, --cfg,
+    --info and the like run nothing and are not checked; an error that is not a bad option is Hydra's to report."""
+    from hydra._internal.utils import get_args_parser  # Hydra's own command line: flags and overrides
+
+    flags, unknown = get_args_parser().parse_known_args(sys.argv[1:])
+    line = (f"unknown option(s) {unknown}; options are overrides, benchmark.<key>=<value> (conf/benchmark/"
+            f"{name}.yaml)") if unknown else None
+    if not line and not (flags.help or flags.hydra_help or flags.cfg or flags.info or flags.shell_completion):
+        job: list[str] = list(flags.overrides)
+        try:
+            for job in solve_jobs(flags.overrides, flags.multirun or "hydra.mode=MULTIRUN" in flags.overrides):
+                check_options(name, load_config(job, str(CONF), config_name)["benchmark"], choices)
+        except Exception as err:
+            line = input_error_line(err, job, str(CONF), config_name)
+            if line is not None and os.environ.get("HYDRA_FULL_ERROR") == "1":
+                raise
+    if line:
+        print(f"{name}: error: {line}", file=sys.stderr)
+        sys.exit(EXIT_BAD_INPUT)
+
+
+def benchmark_main(name: str, choices: Optional[Mapping[str, Sequence[str]]] = None) -> Callable[[Task], Callable]:
+    """``@benchmark_main("<name>")`` on ``task(cfg, opts, overrides)`` gives ``main()``, the Hydra app of
+    benchmarks/<name>.py: ``@hydra.main`` on conf/benchmark/<name>.yaml, Hydra's whole command line
+    (``--multirun`` with the basic launcher, ``--cfg job``, ...; run and sweep directories under
+    outputs/benchmarks/<name>/, conf/benchmark/common.yaml).
+
+    First the options of every job (a sweep expanded) are composed and checked: a bad one prints one line
+    naming the key and exits with status 2 before any work (the traceback with HYDRA_FULL_ERROR=1). Then each
+    job calls ``task`` with the pipeline's config (a dict, without ``benchmark``), the checked options
+    (``choices``: the allowed values of an option) and the job's overrides (for the report's command).
+    """
+    import hydra
+    from hydra.core.hydra_config import HydraConfig
+    from omegaconf import OmegaConf
+
+    config_name = f"benchmark/{name}"
+
+    def decorate(task: Task) -> Callable[[], None]:
+        def job(config) -> None:
+            cfg = OmegaConf.to_container(config, resolve=True)
+            task(cfg, check_options(name, cfg.pop("benchmark"), choices), list(HydraConfig.get().overrides.task))
+
+        app = hydra.main(config_path=str(CONF), config_name=config_name, version_base="1.3")(job)
+
+        def main() -> None:
+            _check_jobs(name, config_name, choices)
+            sys.argv.append(f"hydra.job.name={name}")  # the job is defined here, not in benchmarks/<name>.py
+            app()
+
+        main.__doc__ = task.__doc__
+        return main
+
+    return decorate
+
+
+def override_text(value: Any) -> str:
+    """``value`` as Hydra's override grammar writes it (a list without spaces)."""
+    return f"[{','.join(map(override_text, value))}]" if isinstance(value, list) else str(value)
+
+
+def with_options(opts: Mapping[str, Any], overrides: Sequence[str], keys: Sequence[str]) -> list[str]:
+    """``overrides`` with the options ``keys`` spelled out first (``benchmark.<key>=<value>``): a report's
+    command that names them even at their defaults."""
+    given = {f"benchmark.{key}" for key in keys}
+    return ([f"benchmark.{key}={override_text(opts[key])}" for key in keys]
+            + [o for o in overrides if o.partition("=")[0] not in given])
 
 
 def uniform_params(cfg: Mapping[str, Any], n: int, seed: int) -> np.ndarray:
@@ -44,16 +156,19 @@ def _cell(value: Any) -> str:
 
 
 def write_benchmark_report(name: str, cfg: Mapping[str, Any], overrides: Sequence[str], intro: str,
-                           rows: Sequence[Mapping[str, Any]], script: str | None = None) -> Path:
+                           rows: Sequence[Mapping[str, Any]], report_dir: str | Path,
+                           script: str | None = None) -> Path:
     """Write the JSON and markdown report of benchmark ``name`` (run by ``benchmarks/<script or name>.py``)
-    and refresh the index; returns the markdown path."""
-    OUT.mkdir(parents=True, exist_ok=True)
+    into ``report_dir`` (``benchmark.report_dir``; relative: to the repository root) and refresh its index,
+    ``<report_dir>.md``; returns the markdown path."""
+    out = ROOT / report_dir
+    out.mkdir(parents=True, exist_ok=True)
     dirty = bool(_git("status", "--porcelain", "--untracked-files=no"))
     commit = _git("rev-parse", "--short", "HEAD") + (" (uncommitted changes)" if dirty else "")
     meta = {"benchmark": name, "commit": commit,
             "overrides": list(overrides), "run_at_utc": datetime.datetime.now(datetime.timezone.utc).strftime(
                 "%Y-%m-%d %H:%M"), "timestep_s": cfg["sim"]["timestep_s"]}
-    (OUT / f"{name}.json").write_text(json.dumps({**meta, "intro": intro, "rows": list(rows)}, indent=2,
+    (out / f"{name}.json").write_text(json.dumps({**meta, "intro": intro, "rows": list(rows)}, indent=2,
                                                  default=str) + "\n")
     keys = list(rows[0]) if rows else []
     command = " ".join([f"python benchmarks/{script or name}.py", *overrides])
@@ -63,10 +178,10 @@ def write_benchmark_report(name: str, cfg: Mapping[str, Any], overrides: Sequenc
     if keys:
         lines += ["| " + " | ".join(keys) + " |", "|" + " --- |" * len(keys)]
         lines += ["| " + " | ".join(_cell(r.get(k)) for k in keys) + " |" for r in rows]
-    path = OUT / f"{name}.md"
+    path = out / f"{name}.md"
     path.write_text("\n".join(lines) + "\n")
     parts = ["# Benchmarks", "", "Generated by the scripts under `benchmarks/`; each section is rewritten when its "
              "benchmark runs. Do not edit by hand.", ""]
-    parts += [p.read_text() for p in sorted(OUT.glob("*.md"))]
-    (ROOT / "reports" / "benchmarks.md").write_text("\n".join(parts))
+    parts += [p.read_text() for p in sorted(out.glob("*.md"))]
+    (out.parent / f"{out.name}.md").write_text("\n".join(parts))
     return path

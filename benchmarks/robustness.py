@@ -13,19 +13,20 @@ Each model draws, uniformly and independently (seeded):
 Prints and reports the share of successes that still succeed, per setting
 and per model. No target yet (issue 20): the next step is to optimize for it.
 
-    python benchmarks/robustness.py [--models 8] [--seed 0] [overrides...]
+    python benchmarks/robustness.py [benchmark.models=8] [benchmark.seed=0] [benchmark.results=results/refine_eval]
+        [benchmark.report_dir=reports/benchmarks] [overrides...] [--multirun]
+
+A Hydra app (defaults: conf/benchmark/robustness.yaml): overrides are any config key; --multirun sweeps,
+every job rewriting the report.
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
-from pathlib import Path
 
 import numpy as np
 
-from report_io import ROOT, write_benchmark_report
-from spirob_olr.cli import load_config
+from report_io import ROOT, benchmark_main, write_benchmark_report
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.pipeline.parallel import read_record
@@ -54,22 +55,18 @@ def shifted(cond: TaskCondition, k: dict) -> TaskCondition:
                                object_z_m=cond.object_z_m + k["dz_mm"] / 1e3)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--models", type=int, default=8)
-    parser.add_argument("--seed", type=int, default=0)
-    parser.add_argument("--results", type=Path, default=ROOT / "results" / "refine_eval")
-    args, overrides = parser.parse_known_args()
-    cfg = load_config(overrides)
+@benchmark_main("robustness")
+def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
+    """Judge the kept successes again on ``benchmark.models`` perturbed models; print and report the shares."""
     records = {}
     for setting in cfg["profile"]["settings"]:
-        folder = args.results / setting / "cmaes"
+        folder = ROOT / opts["results"] / setting / "cmaes"
         rs = [read_record(p) for p in sorted(folder.glob("*.json"))]
         records[setting] = [r for r in rs if r["success"]]
         if not rs:
             raise SystemExit(f"no refinement records under {folder}: run `dvc repro refine_eval` first")
-    rng = np.random.default_rng(args.seed)
-    models = [perturbation(rng) for _ in range(args.models)]
+    rng = np.random.default_rng(opts["seed"])
+    models = [perturbation(rng) for _ in range(opts["models"])]
     rows = []
     for m, k in enumerate(models):
         pcfg = perturbed_cfg(cfg, k)
@@ -87,12 +84,12 @@ def main() -> None:
     print("still succeeding:", share)
     write_benchmark_report(
         "robustness", cfg, overrides,
-        intro=(f"The verified successes of results/refine_eval (per setting: "
+        intro=(f"The verified successes of {opts['results']} (per setting: "
                f"{', '.join(f'{s} {len(rs)}' for s, rs in records.items())}) judged again on {len(models)} perturbed "
-               f"models (seed {args.seed}; factors per model in the table: robot and object mass x[0.8, 1.2], joint "
+               f"models (seed {opts['seed']}; factors per model in the table: robot and object mass x[0.8, 1.2], joint "
                f"stiffness x[0.8, 1.2], friction x[0.7, 1.3], object start +-5 mm). Still succeeding over all "
                f"models: {share}."),
-        rows=rows)
+        rows=rows, report_dir=opts["report_dir"])
 
 
 if __name__ == "__main__":

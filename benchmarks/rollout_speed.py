@@ -20,20 +20,24 @@ through the motor model, then ``mujoco.rollout``), and prints
 Targets (issue 20): pipeline / baseline rollouts per CPU-second >= 1.8;
 engine >= 0.9 x bare stepping; efficiency >= 0.85 on 2 threads.
 
-    python benchmarks/rollout_speed.py [--batch 16] [--repeats 3] [--threads 2] [overrides...]
+    python benchmarks/rollout_speed.py [benchmark.batch=16] [benchmark.repeats=3] [benchmark.threads=2]
+        [benchmark.report_dir=reports/benchmarks] [overrides...] [--multirun]
+
+A Hydra app (defaults: conf/benchmark/rollout_speed.yaml): overrides are any config key; --multirun sweeps,
+every job rewriting the report.
 """
 
 from __future__ import annotations
 
-import argparse
 import os
 import time
 
 import mujoco
 import numpy as np
+from hydra import compose
+from omegaconf import OmegaConf
 
-from report_io import uniform_params, write_benchmark_report
-from spirob_olr.cli import load_config
+from report_io import benchmark_main, uniform_params, write_benchmark_report
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.sim import RolloutEngine
@@ -82,31 +86,29 @@ def measure(cfg, params: np.ndarray, threads: int, repeats: int) -> dict:
             "parallel_efficiency": wall_one / (threads * wall_many)}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--batch", type=int, default=16)
-    parser.add_argument("--repeats", type=int, default=3)
-    parser.add_argument("--threads", type=int, default=min(2, os.cpu_count() or 1))
-    args, overrides = parser.parse_known_args()
+@benchmark_main("rollout_speed")
+def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
+    """Measure the pipeline's model and the baseline (the same overrides, then ``BASELINE``); print and report."""
+    baseline = OmegaConf.to_container(compose("benchmark/rollout_speed", [*overrides, *BASELINE]), resolve=True)
     rows = []
-    for name, extra in (("pipeline", []), ("baseline", BASELINE)):
-        cfg = load_config([*overrides, *extra])
-        params = uniform_params(cfg, args.batch, 0)
-        rows.append({"model": name, **measure(cfg, params, args.threads, args.repeats)})
+    for name, model_cfg in (("pipeline", cfg), ("baseline", baseline)):
+        params = uniform_params(model_cfg, opts["batch"], 0)
+        rows.append({"model": name, **measure(model_cfg, params, opts["threads"], opts["repeats"])})
         r = rows[-1]
         print(f"{name:8s}: dt {r['timestep_ms']:.2f} ms, rate limit {r['rate_limit_mm_s']} mm/s: "
               f"{r['rollouts_per_cpu_s']:.1f} rollouts/CPU-s, {r['us_per_step_cpu']:.1f} us/step "
               f"(bare mj_step {r['bare_us_per_step_cpu']:.1f}), engine/bare {r['engine_over_bare']:.2f}, "
-              f"efficiency on {args.threads} threads {r['parallel_efficiency']:.2f}", flush=True)
+              f"efficiency on {opts['threads']} threads {r['parallel_efficiency']:.2f}", flush=True)
     speedup = rows[0]["rollouts_per_cpu_s"] / rows[1]["rollouts_per_cpu_s"]
     load = os.getloadavg()[0]
     verdict = (f"pipeline / baseline rollouts per CPU-second: {speedup:.2f} (target >= 1.8); engine / bare "
                f"{rows[0]['engine_over_bare']:.2f} (target >= 0.9); parallel efficiency "
                f"{rows[0]['parallel_efficiency']:.2f} (target >= 0.85; 1-min load average {load:.1f} at the end)")
     print(verdict)
-    write_benchmark_report("rollout_speed", load_config(overrides), overrides,
-                           intro=f"Batch of {args.batch} random p, grasp {CONDITION.condition_id}, best of "
-                                 f"{args.repeats}. Baseline: `{' '.join(BASELINE)}`. {verdict}.", rows=rows)
+    write_benchmark_report("rollout_speed", cfg, overrides,
+                           intro=f"Batch of {opts['batch']} random p, grasp {CONDITION.condition_id}, best of "
+                                 f"{opts['repeats']}. Baseline: `{' '.join(BASELINE)}`. {verdict}.", rows=rows,
+                           report_dir=opts["report_dir"])
 
 
 if __name__ == "__main__":

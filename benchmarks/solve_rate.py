@@ -12,9 +12,12 @@ Targets: >= 9/10 grasps and >= 4/5 throws per direction. Each row also
 prints r, the start distance of the object from the robot base (m): throws
 from close to the base fail far more often (README, "Solving one condition").
 
-    python benchmarks/solve_rate.py [--grasps 10] [--throws 5] [--out results.json] [overrides...]
+    python benchmarks/solve_rate.py [benchmark.grasps=10] [benchmark.throws=5] [benchmark.grasp_budget=1500]
+        [benchmark.throw_budget=3000] [benchmark.seed=2024] [benchmark.out=results.json]
+        [benchmark.report_dir=reports/benchmarks] [overrides...] [--multirun]
 
-Overrides are Hydra-style config values, e.g. constant-population restarts
+A Hydra app (defaults: conf/benchmark/solve_rate.yaml); --multirun sweeps (benchmark.seed=2024,3024: one
+report per seed). Overrides are any config key, e.g. constant-population restarts
 optimizer.restart_popsize_factor=1 (the default 2 is IPOP); the throw-search
 switches (README, "Costs and success tests") optimizer.restart_kick=0.25,
 success.verify_worst_cost=true and objective.speed_margin=0.1; the paper's
@@ -27,15 +30,13 @@ below 1 a strike).
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 import json
 import time
 
 import numpy as np
 
-from report_io import write_benchmark_report
-from spirob_olr.cli import load_config
+from report_io import benchmark_main, with_options, write_benchmark_report
 from spirob_olr.conditions import ReachMap, Workspace, sample_conditions
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.pipeline.solve import solve_with
@@ -46,27 +47,20 @@ THROW_SETTINGS = [(135.0, 0.18), (45.0, 0.32), (90.0, 0.24)]  # paper's trials 1
 PAPER_HARDWARE = {135.0: (0.956, 4.4), 45.0: (0.555, 3.8), 90.0: (0.827, 4.6)}
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--grasps", type=int, default=10)
-    parser.add_argument("--throws", type=int, default=5, help="positions per throw setting")
-    parser.add_argument("--grasp-budget", type=int, default=1500)
-    parser.add_argument("--throw-budget", type=int, default=3000)
-    parser.add_argument("--seed", type=int, default=2024, help="seed of the sampled positions")
-    parser.add_argument("--out", help="write per-condition results as JSON")
-    args, overrides = parser.parse_known_args()
-    cfg = load_config(overrides)
+@benchmark_main("solve_rate")
+def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
+    """Solve every sampled position, re-run every success finer; print and report the table."""
     scene = scene_from_cfg(cfg)
     engine = RolloutEngine(scene, nthread=cfg["parallel"]["nthread"])
     fine, finer = engine.finer(4), engine.finer(8)
     reach = ReachMap.build(engine)
     units, radius = scene.design.units(), scene.object.radius_m
 
-    groups = [("grasp", None, None, args.grasps, args.grasp_budget)]
-    groups += [("throw", d, v, args.throws, args.throw_budget) for d, v in THROW_SETTINGS]
+    groups = [("grasp", None, None, opts["grasps"], opts["grasp_budget"])]
+    groups += [("throw", d, v, opts["throws"], opts["throw_budget"]) for d, v in THROW_SETTINGS]
     rows = []
     for k, (task, direction, v_min, count, budget) in enumerate(groups):
-        conditions = sample_conditions(count, args.seed + k, Workspace(), reach, units, radius, task=task,
+        conditions = sample_conditions(count, opts["seed"] + k, Workspace(), reach, units, radius, task=task,
                                        direction_deg=direction, v_min_mps=v_min)
         for cond in conditions:
             problem = problem_from_cfg(cfg, engine, cond)
@@ -97,7 +91,7 @@ def main() -> None:
                   + ("" if task == "grasp" else f"  kept: {dir_err:.1f} deg, {speed:.2f} m/s, held {held:.2f}"),
                   flush=True)
 
-    print(f"\nbudgets: grasp {args.grasp_budget}, throw {args.throw_budget} rollouts; "
+    print(f"\nbudgets: grasp {opts['grasp_budget']}, throw {opts['throw_budget']} rollouts; "
           f"timestep {engine.timestep * 1e3:.1f} ms (re-checks at {fine.timestep * 1e3:.2f} and "
           f"{finer.timestep * 1e3:.3f} ms); success verified at timestep / "
           f"{cfg['success']['verify_timestep_divisor']}")
@@ -126,16 +120,17 @@ def main() -> None:
                         "paper_hw_direction_error_deg": PAPER_HARDWARE[direction][1]})
         summary.append(row)
     write_benchmark_report(
-        f"solve_rate_seed{args.seed}", cfg, [f"--seed {args.seed}", *overrides],
+        f"solve_rate_seed{opts['seed']}", cfg, with_options(opts, overrides, ["seed"]),
         intro=(f"CMA-ES from the neutral start, stop at the first verified success; budgets grasp "
-               f"{args.grasp_budget}, throw {args.throw_budget} rollouts; {args.grasps} grasp positions and "
-               f"{args.throws} per throw direction (seed {args.seed}); timestep {engine.timestep * 1e3:g} ms, success "
+               f"{opts['grasp_budget']}, throw {opts['throw_budget']} rollouts; {opts['grasps']} grasp positions and "
+               f"{opts['throws']} per throw direction (seed {opts['seed']}); timestep {engine.timestep * 1e3:g} ms, "
+               f"success "
                f"verified at timestep / {cfg['success']['verify_timestep_divisor']}, every success re-run alone at "
                f"dt/4 and dt/8. Release speed and direction error: the successes. Targets >= 9/10 grasps, >= 4/5 "
                f"throws per direction."),
-        rows=summary, script="solve_rate")
-    if args.out:
-        with open(args.out, "w") as f:
+        rows=summary, report_dir=opts["report_dir"], script="solve_rate")
+    if opts["out"]:
+        with open(opts["out"], "w") as f:
             json.dump({"rows": rows, "overrides": overrides, "time": time.strftime("%Y-%m-%d %H:%M")}, f, indent=2)
 
 

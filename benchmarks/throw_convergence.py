@@ -1,7 +1,7 @@
 """Are the throws the search finds converged in the timestep? Strikes against carried throws.
 
 Runs CMA-ES on one throw condition from the neutral start (no stop at the
-first success, no 0.5 ms re-check), keeps the last ``--keep`` candidates that
+first success, no 0.5 ms re-check), keeps the last ``benchmark.keep`` candidates that
 pass the throw test at the default timestep, and re-runs each at timestep /
 2, / 4 and / 8. Prints, per candidate, the hold fraction (share of the
 ``objective.hold_window_s`` before release in contact: about 1 carried, well
@@ -10,21 +10,21 @@ timestep; then, for strikes and carried throws apart, how many still pass and
 how far the direction moves between timestep / 4 and / 8. README, "Solving
 one condition", quotes the default run.
 
-    python benchmarks/throw_convergence.py [--x 0.2152 --z 0.1331 --direction 135 --v-min 0.18]
-        [--budget 1500] [--keep 40] [overrides...]
+    python benchmarks/throw_convergence.py [benchmark.x_m=0.2152 benchmark.z_m=0.1331
+        benchmark.direction_deg=135 benchmark.v_min_mps=0.18] [benchmark.budget=1500] [benchmark.keep=40]
+        [overrides...] [--multirun]
 
-Overrides are Hydra-style config values, e.g. objective.w_hold=10 to search for
-carried throws.
+A Hydra app (defaults: conf/benchmark/throw_convergence.yaml); --multirun sweeps. Overrides are any config
+key, e.g. objective.w_hold=10 to search for carried throws. It prints its figures and writes no report.
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 
 import numpy as np
 
-from spirob_olr.cli import load_config
+from report_io import benchmark_main
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.pipeline.solve import solve_with
@@ -48,29 +48,22 @@ class RecordingProblem(Problem):
         return ev
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--x", type=float, default=0.2152, help="object start x (m)")
-    parser.add_argument("--z", type=float, default=0.1331, help="object start z (m)")
-    parser.add_argument("--direction", type=float, default=135.0, help="release direction (deg from +x)")
-    parser.add_argument("--v-min", type=float, default=0.18, help="minimum release speed (m/s)")
-    parser.add_argument("--budget", type=int, default=1500)
-    parser.add_argument("--keep", type=int, default=40, help="re-run the last this many passing candidates")
-    args, overrides = parser.parse_known_args()
-    cfg = load_config(overrides)
+@benchmark_main("throw_convergence")
+def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
+    """Search one throw condition, re-run the last passing candidates finer and print the figures."""
     engine = RolloutEngine(scene_from_cfg(cfg), nthread=cfg["parallel"]["nthread"])
-    cond = TaskCondition.throw(args.x, args.z, args.direction, args.v_min)
+    cond = TaskCondition.throw(opts["x_m"], opts["z_m"], opts["direction_deg"], opts["v_min_mps"])
     plain = dataclasses.replace(problem_from_cfg(cfg, engine, cond), verify_timestep_divisor=1)
     problem = RecordingProblem(**{f.name: getattr(plain, f.name) for f in dataclasses.fields(Problem)})
-    solve_with(problem, cfg["refiners"]["cmaes"], args.budget, cfg["seed"], cfg["optimizer"]["sigma0"],
-                   stop_on_success=False)
+    solve_with(problem, cfg["refiners"]["cmaes"], opts["budget"], cfg["seed"], cfg["optimizer"]["sigma0"],
+               stop_on_success=False)
     if not problem.passed:
-        print(f"no candidate of {args.budget} passes at {engine.timestep * 1e3:.1f} ms")
+        print(f"no candidate of {opts['budget']} passes at {engine.timestep * 1e3:.1f} ms")
         return
-    params = np.array(problem.passed[-args.keep:])
+    params = np.array(problem.passed[-opts["keep"]:])
     evs = {k: dataclasses.replace(plain, engine=engine.finer(k)).evaluate(params) for k in DIVISORS}
     held = evs[1].hold_fraction
-    print(f"{len(problem.passed)} of {args.budget} candidates pass at {engine.timestep * 1e3:.1f} ms; "
+    print(f"{len(problem.passed)} of {opts['budget']} candidates pass at {engine.timestep * 1e3:.1f} ms; "
           f"re-running the last {len(params)}")
     print(f"{'hold':>5s} {'speed m/s':>9s} " + " ".join(f"{'err at /' + str(k):>10s}" for k in DIVISORS))
     for i in np.argsort(held):

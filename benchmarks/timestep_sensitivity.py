@@ -14,18 +14,20 @@ Criteria (issue 20): median direction difference <= 1.5 deg, >= 90 % within
 5 deg, median grasp end-state difference <= 2 mm. The largest dt that meets
 all three is printed; the table goes to reports/benchmarks/timestep_sensitivity.md.
 
-    python benchmarks/timestep_sensitivity.py [--samples 144] [--timesteps 0.001 0.002 0.003] [overrides...]
+    python benchmarks/timestep_sensitivity.py [benchmark.samples=144] [benchmark.timesteps_s=[0.001,0.002,0.003]]
+        [benchmark.seed=0] [benchmark.report_dir=reports/benchmarks] [overrides...] [--multirun]
+
+A Hydra app (defaults: conf/benchmark/timestep_sensitivity.yaml): overrides are any config key (e.g.
+robot.damping_ratio=0.6); --multirun sweeps, every job rewriting the report.
 """
 
 from __future__ import annotations
 
-import argparse
 import dataclasses
 
 import numpy as np
 
-from report_io import uniform_params, write_benchmark_report
-from spirob_olr.cli import load_config
+from report_io import benchmark_main, uniform_params, write_benchmark_report
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.objectives import release_direction_error_deg, release_velocity_of
@@ -68,16 +70,12 @@ def measure(cfg, dt: float, params: np.ndarray) -> dict:
     return row
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--samples", type=int, default=144)
-    parser.add_argument("--timesteps", type=float, nargs="+", default=[0.001, 0.002, 0.003])
-    parser.add_argument("--seed", type=int, default=0)
-    args, overrides = parser.parse_known_args()
-    cfg = load_config(overrides)
-    params = uniform_params(cfg, args.samples, args.seed)
+@benchmark_main("timestep_sensitivity")
+def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
+    """Measure every dt of ``benchmark.timesteps_s`` against dt / 4; print and report the table."""
+    params = uniform_params(cfg, opts["samples"], opts["seed"])
     rows = []
-    for dt in sorted(args.timesteps):
+    for dt in sorted(opts["timesteps_s"]):
         row = measure(cfg, dt, params)
         rows.append(row)
         print(f"dt {row['dt_ms']:.2f} ms vs dt/4: {row['releases']} releases, median direction difference "
@@ -90,12 +88,13 @@ def main() -> None:
     motor = cfg["actuation"]["motor"]
     write_benchmark_report(
         "timestep_sensitivity", cfg, overrides,
-        intro=(f"{args.samples} uniform random p (seed {args.seed}); throws {[c.condition_id for c in THROWS]}, "
+        intro=(f"{opts['samples']} uniform random p (seed {opts['seed']}); throws "
+               f"{[c.condition_id for c in THROWS]}, "
                f"grasps {[c.condition_id for c in GRASPS]}; motors: {motor['command_rate_hz']} Hz hold, rate limit "
                f"{motor['rate_limit_mm_s']} mm/s. Criteria: median direction difference <= "
                f"{MAX_MEDIAN_DIRECTION_DEG} deg, >= {MIN_WITHIN_5_DEG:.0%} within 5 deg, median grasp end-state "
                f"difference <= {MAX_GRASP_END_MM} mm, each against dt / 4. {verdict}."),
-        rows=rows)
+        rows=rows, report_dir=opts["report_dir"])
 
 
 if __name__ == "__main__":

@@ -1,14 +1,14 @@
 """Does the learn step earn its place? Refinement from each warm start on the same conditions, seeds and budget.
 
-Starts (``--starts``): ``neutral`` (no warm start), ``random`` (a seeded uniform
+Starts (``benchmark.starts``): ``neutral`` (no warm start), ``random`` (a seeded uniform
 point of the search box, the no-NN ablation's start), ``mlp`` (the paper's
 f_theta, the trained model in ``models/warmstart``), ``nearest`` (the kept p of
 the nearest training expert) and ``nearest_mirror`` (the nearest of the experts
 and their mirror images: the task is mirror symmetric in x, so the mirrored
 expert solves the mirrored condition, and an expert of one mode is never
 averaged with another as an MLP regression does). Every start refines with
-CMA-ES (``optimizer``) on the first ``--n-grasp`` grasp and ``--n-throw`` test
-conditions of every throw setting (``profile.settings``; the committed
+CMA-ES (``optimizer``) on the first ``benchmark.n_grasp`` grasp and
+``benchmark.n_throw`` test conditions of every throw setting (``profile.settings``; the committed
 ``data/conditions``), with the refinement seeds of ``refine_eval`` and one
 budget per task, stopping at the first verified success.
 
@@ -16,33 +16,32 @@ Per setting and start: direct success (the start executed without refinement,
 judged by ``verdict.judge_kept``), refined success, median and 90th-percentile
 rollouts to success (the start is rollout 1), the mean rollouts with a failure
 counted at the budget, and wall time per condition. Then the expert-count
-curve on the first ``--curve-n-test`` grasp test conditions: the grasp experts
+curve on the first ``benchmark.curve_n_test`` grasp test conditions: the grasp experts
 (verified successes, ``model.successes_only``) cut to nested seeded subsets of
-``--curve-sizes`` experts (every throw expert kept), the MLP retrained on each
+``benchmark.curve_sizes`` experts (every throw expert kept), the MLP retrained on each
 subset (``model`` config) and the nearest experts taken from it.
 
-    python benchmarks/warmstart.py [--n-grasp 10] [--n-throw 3] [--grasp-budget 300] [--throw-budget 300]
-        [--curve-sizes 3 6 11 22] [--curve-n-test 6] [--curve-starts mlp nearest]
-        [--starts neutral random mlp nearest nearest_mirror] [overrides...]
+    python benchmarks/warmstart.py [benchmark.n_grasp=10] [benchmark.n_throw=3] [benchmark.grasp_budget=300]
+        [benchmark.throw_budget=300] [benchmark.curve_sizes=[3,6,11,22]] [benchmark.curve_n_test=6]
+        [benchmark.curve_starts=[mlp,nearest]] [benchmark.starts=[neutral,random,mlp,nearest,nearest_mirror]]
+        [benchmark.subset_seed=0] [benchmark.report_dir=reports/benchmarks] [overrides...] [--multirun]
 
-The default size is sized for at most 30 minutes on 2 cores; the pipeline's
-sizes are ``--n-grasp 30 --n-throw 8 --grasp-budget 1000 --throw-budget 1500``.
+The default size is sized for at most 30 minutes on 2 cores; the pipeline's sizes are
+``benchmark.n_grasp=30 benchmark.n_throw=8 benchmark.grasp_budget=1000 benchmark.throw_budget=1500``.
 
-Overrides are Hydra-style config values, e.g. optimizer.sigma0=0.1. Writes
-reports/benchmarks/warmstart.{md,json}.
+A Hydra app (defaults: conf/benchmark/warmstart.yaml); --multirun sweeps, every job rewriting the report.
+Overrides are any config key, e.g. optimizer.sigma0=0.1. Writes reports/benchmarks/warmstart.{md,json}.
 """
 
 from __future__ import annotations
 
-import argparse
 import tempfile
 import time
 from pathlib import Path
 
 import numpy as np
 
-from report_io import ROOT, write_benchmark_report
-from spirob_olr.cli import load_config
+from report_io import ROOT, benchmark_main, with_options, write_benchmark_report
 from spirob_olr.conditions import read_conditions
 from spirob_olr.config import bounds_from_cfg, problem_from_cfg, scene_from_cfg
 from spirob_olr.learn.config import WarmStartConfig
@@ -58,6 +57,9 @@ from spirob_olr.strict import from_mapping
 from spirob_olr.verdict import judge_kept
 
 STARTS = ("neutral", "random", "mlp", "nearest", "nearest_mirror")
+# the options that size the run, named in the report's command even at their defaults
+SIZE_KEYS = ("n_grasp", "n_throw", "grasp_budget", "throw_budget", "starts", "curve_sizes", "curve_n_test",
+             "curve_starts", "subset_seed")
 
 
 def starts_for(ws: WarmStart, cfg: dict, setting: str, conditions: list, kind: str) -> np.ndarray:
@@ -105,32 +107,20 @@ def curve_warm_start(cfg: dict, records: list[dict], size: int, seed: int, work:
     return WarmStart(model, xi, p)
 
 
-def main() -> None:
-    parser = argparse.ArgumentParser(description=__doc__, formatter_class=argparse.RawDescriptionHelpFormatter)
-    parser.add_argument("--n-grasp", type=int, default=10, help="grasp test conditions (the first ones)")
-    parser.add_argument("--n-throw", type=int, default=3, help="test conditions per throw setting")
-    parser.add_argument("--grasp-budget", type=int, default=300)
-    parser.add_argument("--throw-budget", type=int, default=300)
-    parser.add_argument("--starts", nargs="+", default=list(STARTS), choices=STARTS)
-    parser.add_argument("--curve-sizes", type=int, nargs="*", default=[3, 6, 11, 22],
-                        help="grasp expert counts of the expert-count curve (none: no curve)")
-    parser.add_argument("--curve-n-test", type=int, default=6, help="grasp test conditions of the curve")
-    parser.add_argument("--curve-starts", nargs="+", default=["mlp", "nearest"],
-                        choices=STARTS[2:])
-    parser.add_argument("--subset-seed", type=int, default=0)
-    args, overrides = parser.parse_known_args()
-    cfg = load_config(overrides)
+@benchmark_main("warmstart", choices={"starts": STARTS, "curve_starts": STARTS[2:]})
+def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
+    """Refine from every start, then the expert-count curve; print and report the tables and the targets."""
     settings = list(cfg["profile"]["settings"])
     records = training_records(read_expert_records(ROOT / "data" / "conditions", ROOT / "data" / "experts",
                                                    settings), cfg["model"]["successes_only"])
     ws = load_warm_start(ROOT / "models" / "warmstart", records=records)
-    budgets = {"grasp": args.grasp_budget, "throw": args.throw_budget}
+    budgets = {"grasp": opts["grasp_budget"], "throw": opts["throw_budget"]}
     rows, began = [], time.perf_counter()
     for setting in settings:
         task = setting_of(cfg, setting)["task"]
-        count = args.n_grasp if task == "grasp" else args.n_throw
+        count = opts["n_grasp"] if task == "grasp" else opts["n_throw"]
         conditions = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")[:count]
-        for kind in args.starts:
+        for kind in opts["starts"]:
             recs = run_start(cfg, setting, conditions, starts_for(ws, cfg, setting, conditions, kind),
                              budgets[task])
             rows.append({"setting": setting, "start": kind, "experts": len(ws.xi_train),
@@ -138,13 +128,13 @@ def main() -> None:
             print_row(rows[-1])
     curve = []
     with tempfile.TemporaryDirectory() as tmp:
-        conditions = read_conditions(ROOT / "data" / "conditions" / "grasp" / "test.json")[:args.curve_n_test]
-        for size in args.curve_sizes:
-            sub = curve_warm_start(cfg, records, size, args.subset_seed, Path(tmp))
-            for kind in args.curve_starts:
-                recs = run_start(cfg, "grasp", conditions, sub.propose(conditions, kind), args.grasp_budget)
+        conditions = read_conditions(ROOT / "data" / "conditions" / "grasp" / "test.json")[:opts["curve_n_test"]]
+        for size in opts["curve_sizes"]:
+            sub = curve_warm_start(cfg, records, size, opts["subset_seed"], Path(tmp))
+            for kind in opts["curve_starts"]:
+                recs = run_start(cfg, "grasp", conditions, sub.propose(conditions, kind), opts["grasp_budget"])
                 curve.append({"setting": "grasp (curve)", "start": kind, "experts": len(sub.xi_train),
-                              "grasp_experts": size, **summarize(recs, args.grasp_budget)})
+                              "grasp_experts": size, **summarize(recs, opts["grasp_budget"])})
                 print_row(curve[-1])
     total = time.perf_counter() - began
     verdicts = targets(rows)
@@ -152,17 +142,18 @@ def main() -> None:
     for line in verdicts:
         print(line)
     grasp_count = sum(r["xi"][2] < 0.5 for r in records)
-    intro = (f"CMA-ES from each start, stop at the first verified success; the first {args.n_grasp} grasp and "
-             f"{args.n_throw} test conditions per throw setting (data/conditions), refine_eval's seeds, budgets "
-             f"grasp {args.grasp_budget}, throw {args.throw_budget} rollouts (the start is rollout 1). "
+    intro = (f"CMA-ES from each start, stop at the first verified success; the first {opts['n_grasp']} grasp and "
+             f"{opts['n_throw']} test conditions per throw setting (data/conditions), refine_eval's seeds, budgets "
+             f"grasp {opts['grasp_budget']}, throw {opts['throw_budget']} rollouts (the start is rollout 1). "
              f"{len(records)} training experts ({grasp_count} grasp; verified successes: model.successes_only = "
              f"{cfg['model']['successes_only']}). Direct: the start executed alone, judged by verdict.judge_kept. "
              f"Median / p90 rollouts: over the successes; mean rollouts counts a failure at the budget. Curve rows "
-             f"(`grasp (curve)`): the first {args.curve_n_test} grasp test conditions, the MLP retrained and the "
-             f"nearest experts taken on `grasp_experts` seeded grasp experts (seed {args.subset_seed}) plus every "
+             f"(`grasp (curve)`): the first {opts['curve_n_test']} grasp test conditions, the MLP retrained and the "
+             f"nearest experts taken on `grasp_experts` seeded grasp experts (seed {opts['subset_seed']}) plus every "
              f"throw expert. Total wall time {total / 60:.1f} min on this machine.\n\nTargets:\n\n"
              + "\n".join(f"- {v}" for v in verdicts))
-    write_benchmark_report("warmstart", cfg, [*format_args(args), *overrides], intro, rows + curve)
+    write_benchmark_report("warmstart", cfg, with_options(opts, overrides, SIZE_KEYS), intro, rows + curve,
+                           report_dir=opts["report_dir"])
 
 
 def print_row(r: dict) -> None:
@@ -196,14 +187,6 @@ def targets(rows: list[dict]) -> list[str]:
             line += f"; vs mlp median {mlp['median_rollouts']:.0f}, refined {mlp['refined_success']}"
         out.append(line)
     return out
-
-
-def format_args(args: argparse.Namespace) -> list[str]:
-    """The size options as a command line (for the report's command)."""
-    return [f"--n-grasp {args.n_grasp}", f"--n-throw {args.n_throw}", f"--grasp-budget {args.grasp_budget}",
-            f"--throw-budget {args.throw_budget}", "--starts " + " ".join(args.starts),
-            "--curve-sizes " + " ".join(map(str, args.curve_sizes)), f"--curve-n-test {args.curve_n_test}",
-            "--curve-starts " + " ".join(args.curve_starts), f"--subset-seed {args.subset_seed}"]
 
 
 if __name__ == "__main__":

@@ -34,8 +34,9 @@ def test_every_group_file_composes_onto_its_schema(group, option):
 
 
 def test_every_group_has_a_schema():
-    """Every group but those of Hydra instantiation specs (``_target_``: typed by their target's signature)."""
-    groups = {p.name for p in CONF.iterdir() if p.is_dir()}
+    """Every group but those of Hydra instantiation specs (``_target_``: typed by their target's signature);
+    conf/benchmark/ holds the benchmarks' own configs (Hydra apps), not a group of config.yaml."""
+    groups = {p.name for p in CONF.iterdir() if p.is_dir()} - {"benchmark"}
     specs = {g for g in groups if all("_target_" in (yaml.safe_load(f.read_text()) or {})
                                       for f in (CONF / g).glob("*.yaml"))}
     assert groups - specs == set(GROUP_SCHEMAS)

@@ -1,0 +1,66 @@
+"""The benchmarks are Hydra apps (benchmarks/report_io.benchmark_main on conf/benchmark/<name>.yaml): each
+composes the pipeline's config plus its `benchmark` options; --multirun sweeps with the basic launcher; a bad
+option fails with one line naming the key before any work; a report goes to benchmark.report_dir."""
+
+import json
+import subprocess
+import sys
+from pathlib import Path
+
+import pytest
+import yaml
+
+from spirob_olr.cli import EXIT_BAD_INPUT
+
+ROOT = Path(__file__).resolve().parents[1]
+BENCHMARKS = sorted(p.stem for p in (ROOT / "benchmarks").glob("*.py") if p.stem != "report_io")
+
+
+def _benchmark(name: str, *args: str) -> subprocess.CompletedProcess:
+    return subprocess.run([sys.executable, str(ROOT / "benchmarks" / f"{name}.py"), *args], capture_output=True,
+                          text=True, cwd=ROOT, timeout=120)
+
+
+def test_every_benchmark_has_its_config():
+    assert BENCHMARKS and sorted(p.stem for p in (ROOT / "conf" / "benchmark").glob("*.yaml")
+                                 if p.stem != "common") == BENCHMARKS
+
+
+@pytest.mark.parametrize("name", BENCHMARKS)
+def test_cfg_job_composes_the_pipeline_config_and_the_benchmark_options(name):
+    run = _benchmark(name, "--cfg", "job")
+    assert run.returncode == 0, run.stderr[-3000:]
+    cfg = yaml.safe_load(run.stdout)
+    own = yaml.safe_load((ROOT / "conf" / "benchmark" / f"{name}.yaml").read_text())["benchmark"]
+    assert cfg["benchmark"] == own  # the yaml is the one source of the defaults
+    assert {"robot", "sim", "optimizer", "refiners", "settings"} <= set(cfg)  # conf/config.yaml composed
+
+
+@pytest.mark.parametrize("name, args, named", [
+    ("timestep_sensitivity", ["--multirun", "benchmark.samples=1,many"], "benchmark.samples='many'"),  # 2nd job
+    ("timestep_sensitivity", ["benchmark.timesteps_s=[0.002,fast]"], "benchmark.timesteps_s='fast'"),
+    ("timestep_sensitivity", ["benchmark.sample=3"], "benchmark.sample=3: no such config key"),
+    ("timestep_sensitivity", ["--samples", "3"], "--samples"),  # the argparse grammar is gone
+    ("warmstart", ["benchmark.starts=[neutral,oracle]"], "benchmark.starts='oracle'"),
+])
+def test_a_bad_option_fails_with_one_line_naming_the_key_before_any_work(tmp_path, name, args, named):
+    run = _benchmark(name, *args, f"benchmark.report_dir={tmp_path / 'reports'}",
+                     f"hydra.run.dir={tmp_path / 'run'}", f"hydra.sweep.dir={tmp_path / 'sweep'}")
+    assert run.returncode == EXIT_BAD_INPUT, run.stderr[-3000:]
+    assert len(run.stderr.strip().splitlines()) == 1 and named in run.stderr, run.stderr[-3000:]
+    assert not list(tmp_path.iterdir())  # no job ran, not even the first of a sweep
+
+
+def test_a_two_job_sweep_runs_each_job_and_writes_the_report(tmp_path):
+    """timestep_sensitivity at its smallest (2 random p, one dt, 0.2 s horizon), swept over the configured timestep."""
+    reports, sweep = tmp_path / "reports", tmp_path / "sweep"
+    run = _benchmark("timestep_sensitivity", "--multirun", "benchmark.samples=2", "benchmark.timesteps_s=[0.002]",
+                     "horizon_s=0.2", f"benchmark.report_dir={reports}", f"hydra.sweep.dir={sweep}",
+                     "sim.timestep_s=0.002,0.003")
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert run.stdout.count("dt 2.00 ms vs dt/4") == 2
+    assert sorted(p.name for p in sweep.iterdir() if p.is_dir()) == ["0", "1"]
+    report = json.loads((reports / "timestep_sensitivity.json").read_text())
+    assert report["timestep_s"] == 0.003 and "sim.timestep_s=0.003" in report["overrides"]  # the last job's
+    assert [r["dt_ms"] for r in report["rows"]] == [2.0]
+    assert (reports / "timestep_sensitivity.md").is_file() and (tmp_path / "reports.md").is_file()
