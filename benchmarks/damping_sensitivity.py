@@ -25,6 +25,7 @@ import numpy as np
 from report_io import benchmark_main, uniform_params, write_benchmark_report
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.progress import ProgressLog
 from spirob_olr.sim import RolloutEngine
 
 GRASP_OBJECT, FAR_AWAY, STRIKE_OBJECT = (-0.04, 0.40), (0.35, 0.45), (0.125, 0.30)
@@ -70,9 +71,11 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     """Measure every damping ratio of ``benchmark.ratios``; print and report the table."""
     params = uniform_params(cfg, opts["samples"], opts["seed"])
     rows = []
-    for zeta in opts["ratios"]:
-        rows.append(measure(cfg, zeta, params))
-        print(" ".join(f"{k}={v}" for k, v in rows[-1].items()), flush=True)
+    with ProgressLog(len(opts["ratios"]), "damping_sensitivity (damping ratios)", every_unit=True) as log:
+        for zeta in opts["ratios"]:
+            rows.append(measure(cfg, zeta, params))
+            print(" ".join(f"{k}={v}" for k, v in rows[-1].items()), flush=True)
+            log.update()
     motor = cfg["actuation"]["motor"]
     write_benchmark_report(
         "damping_sensitivity", cfg, overrides,

@@ -30,6 +30,7 @@ from report_io import ROOT, benchmark_main, write_benchmark_report
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.pipeline.parallel import read_record
+from spirob_olr.progress import ProgressLog
 from spirob_olr.sim import RolloutEngine
 from spirob_olr.verdict import judge_kept
 
@@ -68,16 +69,19 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     rng = np.random.default_rng(opts["seed"])
     models = [perturbation(rng) for _ in range(opts["models"])]
     rows = []
-    for m, k in enumerate(models):
-        pcfg = perturbed_cfg(cfg, k)
-        engine = RolloutEngine(scene_from_cfg(pcfg), nthread=cfg["parallel"]["nthread"])
-        row = {"model": m, **{key: round(float(v), 3) for key, v in k.items()}}
-        for setting, rs in records.items():
-            kept = sum(judge_kept(problem_from_cfg(pcfg, engine, shifted(TaskCondition.from_dict(r["condition"]), k)),
-                                  np.asarray(r["p"])).success for r in rs)
-            row[setting] = f"{kept}/{len(rs)}"
-        rows.append(row)
-        print(" ".join(f"{key}={val}" for key, val in row.items()), flush=True)
+    with ProgressLog(len(models), "robustness (perturbed models)", every_unit=True) as log:
+        for m, k in enumerate(models):
+            pcfg = perturbed_cfg(cfg, k)
+            engine = RolloutEngine(scene_from_cfg(pcfg), nthread=cfg["parallel"]["nthread"])
+            row = {"model": m, **{key: round(float(v), 3) for key, v in k.items()}}
+            for setting, rs in records.items():
+                kept = sum(judge_kept(problem_from_cfg(pcfg, engine,
+                                                       shifted(TaskCondition.from_dict(r["condition"]), k)),
+                                      np.asarray(r["p"])).success for r in rs)
+                row[setting] = f"{kept}/{len(rs)}"
+            rows.append(row)
+            print(" ".join(f"{key}={val}" for key, val in row.items()), flush=True)
+            log.update()
     total = {s: sum(int(r[s].split("/")[0]) for r in rows) for s in records}
     share = ", ".join(f"{s} {total[s]}/{len(records[s]) * len(models)} "
                       f"({total[s] / max(1, len(records[s]) * len(models)):.0%})" for s in records)

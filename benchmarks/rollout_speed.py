@@ -40,6 +40,7 @@ from omegaconf import OmegaConf
 from report_io import benchmark_main, uniform_params, write_benchmark_report
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.progress import ProgressLog
 from spirob_olr.sim import RolloutEngine
 
 CONDITION = TaskCondition.grasp(-0.04, 0.40)
@@ -91,14 +92,16 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     """Measure the pipeline's model and the baseline (the same overrides, then ``BASELINE``); print and report."""
     baseline = OmegaConf.to_container(compose("benchmark/rollout_speed", [*overrides, *BASELINE]), resolve=True)
     rows = []
-    for name, model_cfg in (("pipeline", cfg), ("baseline", baseline)):
-        params = uniform_params(model_cfg, opts["batch"], 0)
-        rows.append({"model": name, **measure(model_cfg, params, opts["threads"], opts["repeats"])})
-        r = rows[-1]
-        print(f"{name:8s}: dt {r['timestep_ms']:.2f} ms, rate limit {r['rate_limit_mm_s']} mm/s: "
-              f"{r['rollouts_per_cpu_s']:.1f} rollouts/CPU-s, {r['us_per_step_cpu']:.1f} us/step "
-              f"(bare mj_step {r['bare_us_per_step_cpu']:.1f}), engine/bare {r['engine_over_bare']:.2f}, "
-              f"efficiency on {opts['threads']} threads {r['parallel_efficiency']:.2f}", flush=True)
+    with ProgressLog(2, "rollout_speed (models timed)", every_unit=True) as log:  # a line between timings only
+        for name, model_cfg in (("pipeline", cfg), ("baseline", baseline)):
+            params = uniform_params(model_cfg, opts["batch"], 0)
+            rows.append({"model": name, **measure(model_cfg, params, opts["threads"], opts["repeats"])})
+            r = rows[-1]
+            print(f"{name:8s}: dt {r['timestep_ms']:.2f} ms, rate limit {r['rate_limit_mm_s']} mm/s: "
+                  f"{r['rollouts_per_cpu_s']:.1f} rollouts/CPU-s, {r['us_per_step_cpu']:.1f} us/step "
+                  f"(bare mj_step {r['bare_us_per_step_cpu']:.1f}), engine/bare {r['engine_over_bare']:.2f}, "
+                  f"efficiency on {opts['threads']} threads {r['parallel_efficiency']:.2f}", flush=True)
+            log.update()
     speedup = rows[0]["rollouts_per_cpu_s"] / rows[1]["rollouts_per_cpu_s"]
     load = os.getloadavg()[0]
     verdict = (f"pipeline / baseline rollouts per CPU-second: {speedup:.2f} (target >= 1.8); engine / bare "

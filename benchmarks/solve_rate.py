@@ -40,6 +40,7 @@ from report_io import benchmark_main, with_options, write_benchmark_report
 from spirob_olr.conditions import ReachMap, Workspace, sample_conditions
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.pipeline.solve import solve_with
+from spirob_olr.progress import ProgressLog
 from spirob_olr.sim import RolloutEngine
 
 THROW_SETTINGS = [(135.0, 0.18), (45.0, 0.32), (90.0, 0.24)]  # paper's trials 1-3
@@ -59,37 +60,42 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     groups = [("grasp", None, None, opts["grasps"], opts["grasp_budget"])]
     groups += [("throw", d, v, opts["throws"], opts["throw_budget"]) for d, v in THROW_SETTINGS]
     rows = []
-    for k, (task, direction, v_min, count, budget) in enumerate(groups):
-        conditions = sample_conditions(count, opts["seed"] + k, Workspace(), reach, units, radius, task=task,
-                                       direction_deg=direction, v_min_mps=v_min)
-        for cond in conditions:
-            problem = problem_from_cfg(cfg, engine, cond)
-            solved = solve_with(problem, cfg["refiners"]["cmaes"], budget, cfg["seed"], cfg["optimizer"]["sigma0"],
-                   stop_on_success=True)
-            res = solved.refine
-            fine_ok = finer_ok = None
-            if res.success:  # judged with the configured verification switched off: each timestep alone
-                fine_ok, finer_ok = (bool(dataclasses.replace(problem_from_cfg(cfg, e, cond), verify_timestep_divisor=1)
-                                          .evaluate(res.success_x[None]).success[0]) for e in (fine, finer))
-            kept = problem.evaluate(solved.solution[None], judge=False)  # the first success, else the best
-            dir_err, speed = float(kept.direction_error_deg[0]), float(kept.release_speed_mps[0])
-            held = float(kept.hold_fraction[0])
-            label = task if task == "grasp" else f"throw {direction:.0f}/{v_min}"
-            rows.append({"setting": label, "condition_id": cond.condition_id, "x_m": cond.object_x_m,
-                         "z_m": cond.object_z_m, "base_distance_m": float(np.hypot(cond.object_x_m, cond.object_z_m)),
-                         "success": res.success, "evals_to_success": res.evals_to_success,
-                         "evaluations": res.evaluations, "wall_time_s": solved.wall_time_s,
-                         "fine_timestep_success": fine_ok, "finer_timestep_success": finer_ok,
-                         "best_cost": res.best_cost,
-                         "direction_error_deg": None if np.isnan(dir_err) else dir_err,
-                         "release_speed_mps": None if np.isnan(speed) else speed,
-                         "hold_fraction": None if np.isnan(held) else held})
-            r = rows[-1]
-            print(f"{label:16s} ({r['x_m']:+.3f}, {r['z_m']:+.3f}) r={r['base_distance_m']:.3f}  "
-                  f"success={r['success']!s:5}  evals={r['evals_to_success'] or '-':>5}  {r['wall_time_s']:6.1f} s  "
-                  f"dt/4={'-' if fine_ok is None else fine_ok}  dt/8={'-' if finer_ok is None else finer_ok}"
-                  + ("" if task == "grasp" else f"  kept: {dir_err:.1f} deg, {speed:.2f} m/s, held {held:.2f}"),
-                  flush=True)
+    with ProgressLog(sum(g[3] for g in groups), "solve_rate (conditions solved)", every_unit=True) as log:
+        for k, (task, direction, v_min, count, budget) in enumerate(groups):
+            conditions = sample_conditions(count, opts["seed"] + k, Workspace(), reach, units, radius, task=task,
+                                           direction_deg=direction, v_min_mps=v_min)
+            for cond in conditions:
+                problem = problem_from_cfg(cfg, engine, cond)
+                solved = solve_with(problem, cfg["refiners"]["cmaes"], budget, cfg["seed"], cfg["optimizer"]["sigma0"],
+                       stop_on_success=True)
+                res = solved.refine
+                fine_ok = finer_ok = None
+                if res.success:  # judged with the configured verification switched off: each timestep alone
+                    fine_ok, finer_ok = (bool(dataclasses.replace(problem_from_cfg(cfg, e, cond),
+                                                                  verify_timestep_divisor=1)
+                                              .evaluate(res.success_x[None]).success[0]) for e in (fine, finer))
+                kept = problem.evaluate(solved.solution[None], judge=False)  # the first success, else the best
+                dir_err, speed = float(kept.direction_error_deg[0]), float(kept.release_speed_mps[0])
+                held = float(kept.hold_fraction[0])
+                label = task if task == "grasp" else f"throw {direction:.0f}/{v_min}"
+                rows.append({"setting": label, "condition_id": cond.condition_id, "x_m": cond.object_x_m,
+                             "z_m": cond.object_z_m,
+                             "base_distance_m": float(np.hypot(cond.object_x_m, cond.object_z_m)),
+                             "success": res.success, "evals_to_success": res.evals_to_success,
+                             "evaluations": res.evaluations, "wall_time_s": solved.wall_time_s,
+                             "fine_timestep_success": fine_ok, "finer_timestep_success": finer_ok,
+                             "best_cost": res.best_cost,
+                             "direction_error_deg": None if np.isnan(dir_err) else dir_err,
+                             "release_speed_mps": None if np.isnan(speed) else speed,
+                             "hold_fraction": None if np.isnan(held) else held})
+                r = rows[-1]
+                print(f"{label:16s} ({r['x_m']:+.3f}, {r['z_m']:+.3f}) r={r['base_distance_m']:.3f}  "
+                      f"success={r['success']!s:5}  evals={r['evals_to_success'] or '-':>5}  "
+                      f"{r['wall_time_s']:6.1f} s  "
+                      f"dt/4={'-' if fine_ok is None else fine_ok}  dt/8={'-' if finer_ok is None else finer_ok}"
+                      + ("" if task == "grasp" else f"  kept: {dir_err:.1f} deg, {speed:.2f} m/s, held {held:.2f}"),
+                      flush=True)
+                log.update(success=res.success)
 
     print(f"\nbudgets: grasp {opts['grasp_budget']}, throw {opts['throw_budget']} rollouts; "
           f"timestep {engine.timestep * 1e3:.1f} ms (re-checks at {fine.timestep * 1e3:.2f} and "

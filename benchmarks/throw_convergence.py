@@ -29,6 +29,7 @@ from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import problem_from_cfg, scene_from_cfg
 from spirob_olr.pipeline.solve import solve_with
 from spirob_olr.problem import Problem
+from spirob_olr.progress import ProgressLog
 from spirob_olr.sim import RolloutEngine
 
 DIVISORS = (1, 2, 4, 8)
@@ -61,7 +62,11 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
         print(f"no candidate of {opts['budget']} passes at {engine.timestep * 1e3:.1f} ms")
         return
     params = np.array(problem.passed[-opts["keep"]:])
-    evs = {k: dataclasses.replace(plain, engine=engine.finer(k)).evaluate(params) for k in DIVISORS}
+    evs = {}
+    with ProgressLog(len(DIVISORS), "throw_convergence (re-runs at timestep / 1, 2, 4, 8)", every_unit=True) as log:
+        for k in DIVISORS:
+            evs[k] = dataclasses.replace(plain, engine=engine.finer(k)).evaluate(params)
+            log.update()
     held = evs[1].hold_fraction
     print(f"{len(problem.passed)} of {opts['budget']} candidates pass at {engine.timestep * 1e3:.1f} ms; "
           f"re-running the last {len(params)}")

@@ -53,6 +53,7 @@ from spirob_olr.pipeline.parallel import cached_engine
 from spirob_olr.pipeline.refine import refine_seed
 from spirob_olr.pipeline.settings import setting_of
 from spirob_olr.pipeline.warmstart import WarmStart, load_warm_start, training_records
+from spirob_olr.progress import ProgressLog
 from spirob_olr.strict import from_mapping
 from spirob_olr.verdict import judge_kept
 
@@ -67,8 +68,10 @@ def starts_for(ws: WarmStart, cfg: dict, setting: str, conditions: list, kind: s
     return random_starts(cfg, setting, conditions) if kind == "random" else ws.propose(conditions, kind)
 
 
-def run_start(cfg: dict, setting: str, conditions: list, starts: np.ndarray, budget: int) -> list[dict]:
-    """Refine every condition from its start; each record gains ``direct`` (the start's verdict)."""
+def run_start(cfg: dict, setting: str, conditions: list, starts: np.ndarray, budget: int,
+              log: ProgressLog) -> list[dict]:
+    """Refine every condition from its start; each record gains ``direct`` (the start's verdict); ``log``
+    counts each refinement."""
     engine = cached_engine(scene_from_cfg(cfg), int(cfg["parallel"]["nthread"]))
     out = []
     for cond, x0 in zip(conditions, starts):
@@ -78,6 +81,7 @@ def run_start(cfg: dict, setting: str, conditions: list, starts: np.ndarray, bud
         if rec["start_success"] != direct:
             raise RuntimeError(f"{cond.condition_id}: the refinement's start verdict disagrees with judge_kept")
         out.append({**rec, "direct": direct})
+        log.update(success=rec["success"])
     return out
 
 
@@ -115,27 +119,33 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
                                                    settings), cfg["model"]["successes_only"])
     ws = load_warm_start(ROOT / "models" / "warmstart", records=records)
     budgets = {"grasp": opts["grasp_budget"], "throw": opts["throw_budget"]}
-    rows, began = [], time.perf_counter()
-    for setting in settings:
-        task = setting_of(cfg, setting)["task"]
+    tasks = {setting: setting_of(cfg, setting)["task"] for setting in settings}
+    tests = {}  # setting -> its test conditions, read first for the progress total
+    for setting, task in tasks.items():
         count = opts["n_grasp"] if task == "grasp" else opts["n_throw"]
-        conditions = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")[:count]
-        for kind in opts["starts"]:
-            recs = run_start(cfg, setting, conditions, starts_for(ws, cfg, setting, conditions, kind),
-                             budgets[task])
-            rows.append({"setting": setting, "start": kind, "experts": len(ws.xi_train),
-                         **summarize(recs, budgets[task])})
-            print_row(rows[-1])
-    curve = []
-    with tempfile.TemporaryDirectory() as tmp:
-        conditions = read_conditions(ROOT / "data" / "conditions" / "grasp" / "test.json")[:opts["curve_n_test"]]
-        for size in opts["curve_sizes"]:
-            sub = curve_warm_start(cfg, records, size, opts["subset_seed"], Path(tmp))
-            for kind in opts["curve_starts"]:
-                recs = run_start(cfg, "grasp", conditions, sub.propose(conditions, kind), opts["grasp_budget"])
-                curve.append({"setting": "grasp (curve)", "start": kind, "experts": len(sub.xi_train),
-                              "grasp_experts": size, **summarize(recs, opts["grasp_budget"])})
-                print_row(curve[-1])
+        tests[setting] = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")[:count]
+    curve_tests = read_conditions(ROOT / "data" / "conditions" / "grasp" / "test.json")[:opts["curve_n_test"]]
+    refinements = (len(opts["starts"]) * sum(map(len, tests.values()))
+                   + len(opts["curve_sizes"]) * len(opts["curve_starts"]) * len(curve_tests))
+    rows, curve, began = [], [], time.perf_counter()
+    with ProgressLog(refinements, "warmstart (condition refinements)", every_unit=True) as log:
+        for setting, conditions in tests.items():
+            task = tasks[setting]
+            for kind in opts["starts"]:
+                recs = run_start(cfg, setting, conditions, starts_for(ws, cfg, setting, conditions, kind),
+                                 budgets[task], log)
+                rows.append({"setting": setting, "start": kind, "experts": len(ws.xi_train),
+                             **summarize(recs, budgets[task])})
+                print_row(rows[-1])
+        with tempfile.TemporaryDirectory() as tmp:
+            for size in opts["curve_sizes"]:
+                sub = curve_warm_start(cfg, records, size, opts["subset_seed"], Path(tmp))
+                for kind in opts["curve_starts"]:
+                    recs = run_start(cfg, "grasp", curve_tests, sub.propose(curve_tests, kind),
+                                     opts["grasp_budget"], log)
+                    curve.append({"setting": "grasp (curve)", "start": kind, "experts": len(sub.xi_train),
+                                  "grasp_experts": size, **summarize(recs, opts["grasp_budget"])})
+                    print_row(curve[-1])
     total = time.perf_counter() - began
     verdicts = targets(rows)
     print(f"\ntotal wall time {total / 60:.1f} min")

@@ -51,14 +51,18 @@ def test_a_bad_option_fails_with_one_line_naming_the_key_before_any_work(tmp_pat
     assert not list(tmp_path.iterdir())  # no job ran, not even the first of a sweep
 
 
-def test_a_two_job_sweep_runs_each_job_and_writes_the_report(tmp_path):
-    """timestep_sensitivity at its smallest (2 random p, one dt, 0.2 s horizon), swept over the configured timestep."""
+def test_a_two_job_sweep_runs_each_job_and_writes_the_report(tmp_path, monkeypatch):
+    """timestep_sensitivity at its smallest (2 random p, one dt, 0.2 s horizon), swept over the configured timestep;
+    off a terminal each job reports its progress on stderr (spirob_olr.progress.ProgressLog)."""
+    monkeypatch.delenv("SPIROB_OLR_QUIET", raising=False)
     reports, sweep = tmp_path / "reports", tmp_path / "sweep"
     run = _benchmark("timestep_sensitivity", "--multirun", "benchmark.samples=2", "benchmark.timesteps_s=[0.002]",
                      "horizon_s=0.2", f"benchmark.report_dir={reports}", f"hydra.sweep.dir={sweep}",
                      "sim.timestep_s=0.002,0.003")
     assert run.returncode == 0, run.stderr[-3000:]
     assert run.stdout.count("dt 2.00 ms vs dt/4") == 2
+    assert run.stderr.count("timestep_sensitivity (condition batches): 1/12 done, 0 successes") == 2
+    assert run.stderr.count("timestep_sensitivity (condition batches): 12/12 done") == 2  # one line per batch
     assert sorted(p.name for p in sweep.iterdir() if p.is_dir()) == ["0", "1"]
     report = json.loads((reports / "timestep_sensitivity.json").read_text())
     assert report["timestep_s"] == 0.003 and "sim.timestep_s=0.003" in report["overrides"]  # the last job's
