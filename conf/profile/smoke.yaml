@@ -1,5 +1,6 @@
 # The whole pipeline in a few minutes on 2 cores (CI runs it). Tiny: proves
-# the plumbing, not the science. One throw setting.
+# the plumbing, not the science. One throw setting. Its two throw experts verify no success, so run it
+# with model.start=mlp (the nearest-expert start has no verified throw to reuse).
 defaults:
   - /schema/profile@_here_  # the keys and types (spirob_olr.schema)
   - _self_
