@@ -9,7 +9,8 @@ expert solves the mirrored condition, and an expert of one mode is never
 averaged with another as an MLP regression does). Every start refines with
 CMA-ES (``optimizer``) on the first ``benchmark.n_grasp`` grasp and
 ``benchmark.n_throw`` test conditions of every throw setting (``profile.settings``; the committed
-``data/conditions``), with the refinement seeds of ``refine_eval`` and one
+``data/conditions``, or with ``benchmark.held_out_seed`` a test set that seed draws on the committed
+reach map, in place of every task's ``test_seed``), with the refinement seeds of ``refine_eval`` and one
 budget per task, stopping at the first verified success.
 
 Per setting and start: direct success (the start executed without refinement,
@@ -24,17 +25,20 @@ subset (``model`` config) and the nearest experts taken from it.
     python benchmarks/warmstart.py [benchmark.n_grasp=10] [benchmark.n_throw=3] [benchmark.grasp_budget=300]
         [benchmark.throw_budget=300] [benchmark.curve_sizes=[3,6,11,22]] [benchmark.curve_n_test=6]
         [benchmark.curve_starts=[mlp,nearest]] [benchmark.starts=[neutral,random,mlp,nearest,nearest_mirror]]
-        [benchmark.subset_seed=0] [benchmark.report_dir=reports/benchmarks] [overrides...] [--multirun]
+        [benchmark.subset_seed=0] [benchmark.held_out_seed=null] [benchmark.report_dir=reports/benchmarks]
+        [overrides...] [--multirun]
 
 The default size is sized for at most 30 minutes on 2 cores; the pipeline's sizes are
 ``benchmark.n_grasp=30 benchmark.n_throw=8 benchmark.grasp_budget=1000 benchmark.throw_budget=1500``.
 
 A Hydra app (defaults: conf/benchmark/warmstart.yaml); --multirun sweeps, every job rewriting the report.
-Overrides are any config key, e.g. optimizer.sigma0=0.1. Writes reports/benchmarks/warmstart.{md,json}.
+Overrides are any config key, e.g. optimizer.sigma0=0.1. Writes reports/benchmarks/warmstart.{md,json}
+(with a held-out seed: warmstart_held_out.{md,json}).
 """
 
 from __future__ import annotations
 
+import copy
 import tempfile
 import time
 from pathlib import Path
@@ -42,7 +46,8 @@ from pathlib import Path
 import numpy as np
 
 from report_io import ROOT, benchmark_main, with_options, write_benchmark_report
-from spirob_olr.conditions import read_conditions
+from spirob_olr.cli import InputError
+from spirob_olr.conditions import ReachMap, read_conditions
 from spirob_olr.config import bounds_from_cfg, problem_from_cfg, scene_from_cfg
 from spirob_olr.learn.config import WarmStartConfig
 from spirob_olr.learn.train import train_warmstart
@@ -51,6 +56,7 @@ from spirob_olr.pipeline.experts import expert_dataset, read_expert_records
 from spirob_olr.pipeline.jobs import refine_job
 from spirob_olr.pipeline.parallel import cached_engine
 from spirob_olr.pipeline.refine import refine_seed
+from spirob_olr.pipeline.sampling import condition_sets
 from spirob_olr.pipeline.settings import setting_of
 from spirob_olr.pipeline.warmstart import WarmStart, load_warm_start, training_records
 from spirob_olr.progress import ProgressLog
@@ -60,7 +66,7 @@ from spirob_olr.verdict import judge_kept
 STARTS = ("neutral", "random", "mlp", "nearest", "nearest_mirror")
 # the options that size the run, named in the report's command even at their defaults
 SIZE_KEYS = ("n_grasp", "n_throw", "grasp_budget", "throw_budget", "starts", "curve_sizes", "curve_n_test",
-             "curve_starts", "subset_seed")
+             "curve_starts", "subset_seed", "held_out_seed")
 
 
 def starts_for(ws: WarmStart, cfg: dict, setting: str, conditions: list, kind: str) -> np.ndarray:
@@ -120,11 +126,11 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     ws = load_warm_start(ROOT / "models" / "warmstart", records=records)
     budgets = {"grasp": opts["grasp_budget"], "throw": opts["throw_budget"]}
     tasks = {setting: setting_of(cfg, setting)["task"] for setting in settings}
+    test_sets = test_conditions(cfg, settings, opts["held_out_seed"])
     tests = {}  # setting -> its test conditions, read first for the progress total
     for setting, task in tasks.items():
-        count = opts["n_grasp"] if task == "grasp" else opts["n_throw"]
-        tests[setting] = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")[:count]
-    curve_tests = read_conditions(ROOT / "data" / "conditions" / "grasp" / "test.json")[:opts["curve_n_test"]]
+        tests[setting] = test_sets[setting][:opts["n_grasp"] if task == "grasp" else opts["n_throw"]]
+    curve_tests = test_sets["grasp"][:opts["curve_n_test"]]
     refinements = (len(opts["starts"]) * sum(map(len, tests.values()))
                    + len(opts["curve_sizes"]) * len(opts["curve_starts"]) * len(curve_tests))
     rows, curve, began = [], [], time.perf_counter()
@@ -152,8 +158,10 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     for line in verdicts:
         print(line)
     grasp_count = sum(r["xi"][2] < 0.5 for r in records)
+    source = ("data/conditions" if opts["held_out_seed"] is None else
+              f"a held-out test set drawn with seed {opts['held_out_seed']} on data/conditions/reach.npz")
     intro = (f"CMA-ES from each start, stop at the first verified success; the first {opts['n_grasp']} grasp and "
-             f"{opts['n_throw']} test conditions per throw setting (data/conditions), refine_eval's seeds, budgets "
+             f"{opts['n_throw']} test conditions per throw setting ({source}), refine_eval's seeds, budgets "
              f"grasp {opts['grasp_budget']}, throw {opts['throw_budget']} rollouts (the start is rollout 1). "
              f"{len(records)} training experts ({grasp_count} grasp; verified successes: model.successes_only = "
              f"{cfg['model']['successes_only']}). Direct: the start executed alone, judged by verdict.judge_kept. "
@@ -162,8 +170,24 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
              f"nearest experts taken on `grasp_experts` seeded grasp experts (seed {opts['subset_seed']}) plus every "
              f"throw expert. Total wall time {total / 60:.1f} min on this machine.\n\nTargets:\n\n"
              + "\n".join(f"- {v}" for v in verdicts))
-    write_benchmark_report("warmstart", cfg, with_options(opts, overrides, SIZE_KEYS), intro, rows + curve,
-                           report_dir=opts["report_dir"])
+    name = "warmstart" if opts["held_out_seed"] is None else "warmstart_held_out"
+    write_benchmark_report(name, cfg, with_options(opts, overrides, SIZE_KEYS), intro, rows + curve,
+                           report_dir=opts["report_dir"], script="warmstart")
+
+
+def test_conditions(cfg: dict, settings: list, held_out_seed) -> dict:
+    """setting -> its test conditions: the committed set, or the set ``held_out_seed`` draws in place of every
+    task's ``test_seed`` (the committed reach map, the setting's salt, as ``sample_conditions`` stage does)."""
+    if held_out_seed is None:
+        return {s: read_conditions(ROOT / "data" / "conditions" / s / "test.json") for s in settings}
+    held = copy.deepcopy(cfg)
+    for task in ("grasp", "throw"):
+        if held["profile"][task]["test_seed"] == held_out_seed or held["profile"][task]["train_seed"] == held_out_seed:
+            raise InputError(f"benchmark.held_out_seed={held_out_seed}: profile.{task} already draws a set with it; "
+                             "allowed: null or an unused seed")
+        held["profile"][task]["test_seed"] = held_out_seed
+    reach = ReachMap.from_npz(ROOT / "data" / "conditions" / "reach.npz")
+    return {s: condition_sets(held, reach, s)["test"] for s in settings}
 
 
 def print_row(r: dict) -> None:

@@ -15,4 +15,5 @@ benchmark:
   curve_n_test: 6                  # grasp test conditions of the curve
   curve_starts: [mlp, nearest]     # the starts of the curve (mlp, nearest, nearest_mirror)
   subset_seed: 0                   # seed of the nested expert subsets
+  held_out_seed: null              # null: the committed test sets; a seed: a held-out test set it draws
   report_dir: reports/benchmarks   # warmstart.{md,json} go here (relative: to the repository root)
