@@ -236,7 +236,6 @@ stages:
         - profile.grasp
         - profile.throw
         - profile.ablations
-        - model.start
       outs:
         - results/ablations/${item}: {persist: true, cache: false}
       metrics:

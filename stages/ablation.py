@@ -22,7 +22,8 @@ def main(name: str) -> None:
     test = read_conditions(ROOT / "data" / "conditions" / "grasp" / "test.json")[:cfg["profile"]["ablations"]["n_test"]]
     with stage_run(cfg, f"ablation@{name}", outputs=metric_files(f"ablations/{name}")):
         warm_start = load_warm_start(MODEL_DIR)
-        records = run_ablation(cfg, "grasp", name, test, warm_start.propose(test, cfg["model"]["start"]),
+        cost_starts = warm_start.propose(test, cfg["profile"]["ablations"]["cost_start"])
+        records = run_ablation(cfg, "grasp", name, test, cost_starts,
                                ROOT / "results" / "ablations" / name, on_record=log_condition_run,
                                warm_start=warm_start)
         write_refine_metrics(f"ablations/{name}", records)

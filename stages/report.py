@@ -103,7 +103,7 @@ def report(cfg: dict) -> None:
         prof["name"], {s: {m: summary(r) for m, r in by.items()} for s, by in compared.items()},
         {name: summary(r) for name, r in ablated.items()},
         {s: prof[cfg["settings"][s]["task"]]["refine_budget"] for s in settings}, train_timing.get("train_time_s"),
-        cfg["model"]["start"])
+        cfg["model"]["start"], prof["ablations"]["cost_start"])
     texts["comparisons"] += figures_section("comparisons", paths, [])
     header = provenance_header(ROOT, cfg, "report")  # config, code, and whether the inputs were stale
     (ROOT / "reports" / "comparisons.md").write_text(stamp(texts["comparisons"], header))

@@ -114,9 +114,9 @@ def _smoke(dst: Path) -> str:
            "SPIROB_OLR_QUIET": "1", "MLFLOW_DISABLE_TELEMETRY": "true"}
     _copy_repo(dst)
     # one hardware trial per setting, not the default nine: the twin's videos dominate the smoke run's time.
-    # The MLP start: none of the smoke profile's two throw experts is a verified success, so the nearest-expert
-    # start has no throw to propose from (it refuses, naming the task; see the 2026-12-16 note in decisions.md)
-    subprocess.run([sys.executable, "-m", "spirob_olr.cli", "compose-params", "profile=smoke", "model.start=mlp",
+    # the default start (nearest expert): none of the smoke profile's two throw experts verifies, so its throws
+    # start from the neutral p
+    subprocess.run([sys.executable, "-m", "spirob_olr.cli", "compose-params", "profile=smoke",
                     "hardware.trials.n_grasp=1", "hardware.trials.n_throw_per_direction=1"], cwd=dst, env=env,
                    check=True)
     subprocess.run(["dvc", "repro", "-q"], cwd=dst, env=env, check=True)

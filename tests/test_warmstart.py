@@ -75,6 +75,17 @@ def test_nearest_returns_the_training_p_and_the_mirror_its_mirror_image(model_di
     assert not np.array_equal(ws.propose(mirror_xi(xi), "nearest"), mirror_params(p))
 
 
+def test_a_task_without_training_experts_starts_from_neutral_and_the_others_from_their_expert(model_dir):
+    records = model_dir[2]  # grasp experts only, as when no throw expert verified
+    ws = load_warm_start(model_dir[0])
+    grasp = TaskCondition.from_xi(records[3]["xi"])
+    throw = TaskCondition.throw(0.05, 0.2, 90.0, 0.5)
+    for kind in ("nearest", "nearest_mirror"):
+        starts = ws.propose([grasp, throw, grasp], kind)
+        np.testing.assert_array_equal(starts[[0, 2]], np.array([records[3]["p"]] * 2))
+        np.testing.assert_array_equal(starts[1], neutral_p())
+
+
 def test_records_handed_in_replace_the_directory_pairs_and_no_pairs_is_a_clear_error(model_dir, tmp_path):
     directory, model, records = model_dir
     kept = training_records(records, successes_only=True)

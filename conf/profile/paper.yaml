@@ -29,3 +29,4 @@ baselines:                     # Table II: every method on every setting's whole
 ablations:                     # Table III (grasp, 500 conditions)
   names: [mlp_start, nearest_mirror_start, no_wrap, no_gap, no_nn]
   n_test: 500
+  cost_start: mlp               # no_wrap / no_gap refine from the paper's NN start (its ablations did)

@@ -31,3 +31,4 @@ baselines:                     # Table II: other refiners, same NN start and bud
 ablations:                     # Table III (grasp)
   names: [mlp_start, nearest_mirror_start, no_wrap, no_gap, no_nn]
   n_test: 6
+  cost_start: mlp               # no_wrap / no_gap refine from the paper's NN start (its ablations did)

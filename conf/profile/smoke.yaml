@@ -1,6 +1,6 @@
 # The whole pipeline in a few minutes on 2 cores (CI runs it). Tiny: proves
-# the plumbing, not the science. One throw setting. Its two throw experts verify no success, so run it
-# with model.start=mlp (the nearest-expert start has no verified throw to reuse).
+# the plumbing, not the science. One throw setting. Its two throw experts verify no success, so the
+# nearest-expert start gives its throws the neutral p (no verified throw to reuse).
 defaults:
   - /schema/profile@_here_  # the keys and types (spirob_olr.schema)
   - _self_
@@ -29,3 +29,4 @@ baselines:
 ablations:
   names: [no_nn]
   n_test: 1
+  cost_start: mlp               # no_wrap / no_gap refine from the paper's NN start (its ablations did)

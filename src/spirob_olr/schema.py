@@ -189,10 +189,12 @@ class BaselinesProfileSchema:
 
 @dataclass
 class AblationsProfileSchema:
-    """Which grasp ablations run, on the first n_test grasp test conditions."""
+    """Which grasp ablations run, on the first n_test grasp test conditions; cost_start: the warm start of the
+    cost ablations (no_wrap, no_gap), one of learn.config.START_KINDS."""
 
     names: List[str] = MISSING
     n_test: int = MISSING
+    cost_start: str = MISSING
 
 
 @dataclass

@@ -14,6 +14,7 @@ from ..config import (
     workspace_from_cfg,
 )
 from ..errors import ConfigError
+from ..learn.config import START_KINDS
 from ..schema import validate_config
 from .comparisons import ABLATIONS, BASELINES
 from .settings import setting_of
@@ -53,6 +54,9 @@ def check_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
     for name in profile["ablations"]["names"]:
         if name not in ABLATIONS:
             raise ConfigError(f"profile.ablations.names: unknown ablation {name!r}; known: {list(ABLATIONS)}")
+    if profile["ablations"]["cost_start"] not in START_KINDS:
+        raise ConfigError(f"profile.ablations.cost_start: unknown warm start {profile['ablations']['cost_start']!r}; "
+                          f"known: {list(START_KINDS)}")
     if profile["ablations"]["names"] and "grasp" not in profile["settings"]:
         raise ConfigError("profile.ablations.names: the ablations are on grasping; add grasp to profile.settings")
     for section in ("baselines", "ablations"):

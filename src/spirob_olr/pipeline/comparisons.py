@@ -10,8 +10,8 @@ p, then CMA-ES) and ``ws_cmaes`` (WS-CMA-ES warm-started from the expert
 solutions).
 
 Ablations (grasp): ``no_wrap`` (w_wrap = 0) and ``no_gap`` (w_gap = 0)
-refine the ablated cost from the configured warm start (``model.start``) and
-are judged by the same success test; ``no_nn`` starts CMA-ES from a seeded
+refine the ablated cost from the warm start ``profile.ablations.cost_start``
+(the paper's: the MLP) and are judged by the same success test; ``no_nn`` starts CMA-ES from a seeded
 uniform point of the search box; ``mlp_start``, ``nearest_start`` and
 ``nearest_mirror_start`` start it from that warm start of the trained model
 directory (``pipeline.warmstart``), whatever ``model.start`` is.
@@ -88,7 +88,7 @@ def run_ablation(cfg: Mapping[str, Any], setting: str, name: str, conditions: Se
                  warm_start: Optional[WarmStart] = None) -> list[dict]:
     """CMA-ES on ``conditions`` under ablation ``name`` (one of :data:`ABLATIONS`), resumable.
 
-    nn_starts: (n, 24) the configured warm start of the conditions (the start of the cost ablations);
+    nn_starts: (n, 24) the start of the cost ablations (``profile.ablations.cost_start``) of the conditions;
     warm_start: the trained warm start, needed by the start ablations other than ``no_nn``.
     """
     if name not in ABLATIONS:

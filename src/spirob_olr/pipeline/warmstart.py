@@ -14,7 +14,10 @@ expert pairs it was trained on (``training_pairs.json``, written by
 Kinds: ``mlp`` the paper's f_theta(xi) (Eq. nn_predict); ``nearest`` the kept
 p of the training expert nearest to xi (standardized xi, same task;
 ``learn.nearest``); ``nearest_mirror`` the nearest of the experts and their
-mirror images; ``neutral`` the neutral p (no warm start). The uniformly
+mirror images; ``neutral`` the neutral p (no warm start). A condition whose
+task (grasp or throw) has no training expert, because none of that task's
+experts verified, gets the neutral p from the nearest kinds: there is no
+solution of the task to reuse, and the neutral p is what the experts start from. The uniformly
 random start of the no-NN ablation needs the refinement seeds and lives in
 ``pipeline.comparisons.random_starts``.
 
@@ -35,7 +38,7 @@ from ..actuation import PARAM_DIM, neutral_p
 from ..conditions import XI_DIM, TaskCondition
 from ..learn.config import START_KINDS
 from ..learn.model import WEIGHTS_FILE, WarmStartModel
-from ..learn.nearest import nearest_expert
+from ..learn.nearest import TAU_COLUMN, nearest_expert
 
 __all__ = ["PAIRS_FILE", "WarmStart", "load_warm_start", "save_training_pairs", "training_records",
            "as_xi"]
@@ -79,7 +82,8 @@ class WarmStart:
     def propose(self, conditions: Queries, kind: str = "mlp") -> np.ndarray:
         """(n, 24) raw start p, inside the search box, for each condition (TaskConditions or (n, 6) xi).
 
-        ``kind``: one of :data:`~spirob_olr.learn.config.START_KINDS` (see the module docstring).
+        ``kind``: one of :data:`~spirob_olr.learn.config.START_KINDS` (see the module docstring; a nearest
+        kind gives the neutral p to a condition whose task has no training pair).
         """
         if kind not in START_KINDS:
             raise ValueError(f"unknown warm start {kind!r}; known: {list(START_KINDS)}")
@@ -93,7 +97,11 @@ class WarmStart:
         if not len(self.xi_train):
             raise ValueError(f"warm start {kind!r} needs the training pairs ({PAIRS_FILE} in the model directory, "
                              f"or records passed to load_warm_start), and this WarmStart has none")
-        return nearest_expert(self.xi_train, self.p_train, xi, mirror=kind == "nearest_mirror")
+        starts = np.tile(neutral_p(), (len(xi), 1))
+        known = np.isin(xi[:, TAU_COLUMN], self.xi_train[:, TAU_COLUMN])  # a task without experts: neutral
+        if known.any():
+            starts[known] = nearest_expert(self.xi_train, self.p_train, xi[known], mirror=kind == "nearest_mirror")
+        return starts
 
 
 def training_records(records: Sequence[dict], successes_only: bool) -> list[dict]:
