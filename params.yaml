@@ -197,6 +197,7 @@ profile:
     - no_gap
     - no_nn
     n_test: 6
+    cost_start: mlp
 tracking:
   store: mlflow.db
   experiment: spirob-olr
