@@ -163,7 +163,7 @@ profile:
   - throw45
   - throw90
   grasp:
-    n_train: 24
+    n_train: 48
     n_test: 30
     train_seed: 1
     test_seed: 2

@@ -8,7 +8,7 @@ defaults:
 name: quick
 settings: [grasp, throw135, throw45, throw90]
 grasp:
-  n_train: 24
+  n_train: 48                  # the paper: 84; the nearest-expert start gains from denser experts
   n_test: 30
   train_seed: 1
   test_seed: 2
