@@ -15,7 +15,7 @@ from spirob_olr.conditions import TaskCondition
 from spirob_olr.hardware.calibration import calibrate_grid
 from spirob_olr.hardware.spec import CameraSpec, HardwareError, TrackerSpec
 from spirob_olr.hardware.tracking import observe_frame
-from spirob_olr.hardware.video_eval import evaluate_frames, evaluate_video
+from spirob_olr.hardware.video_eval import estimate_release, evaluate_frames, evaluate_video
 from spirob_olr.objectives import find_release, release_direction_error_deg
 from spirob_olr.pipeline.physics import PROBE_OBJECT, ramp_commands
 from spirob_olr.robot import SceneSpec
@@ -159,3 +159,95 @@ def test_cli_render_writes_a_video(tmp_path):
     out = tmp_path / "clip.gif"
     assert main(["render", "--constant", "1", "0", "--horizon", "0.2", "--fps", "20", "--out", str(out)]) == 0
     assert len(imageio.mimread(out)) == 4
+
+
+# --- the throw estimate on synthetic tracks: a push, then the twin's free slide (per-axis friction) ----------
+
+MU_G, DAMPING = 0.3 * 9.81, 0.5  # the default object: table_friction 0.3, damping 0.01 N s/m on 0.02 kg
+
+
+def _slide_track(v_rel, fps, t_rel=1.0137, push_s=0.3, duration=2.0, noise_m=3e-4, trailing=True, seed=0):
+    """(times, xz, found, contact, truth release velocity): the robot drives the object at a constant
+    acceleration up to ``v_rel`` at ``t_rel``, then it slides free (each axis: dv/dt = -mu g sgn v - b v, a
+    fine Euler integration) and rests; tracked at ``fps`` with Gaussian noise. ``trailing``: the robot stays
+    within the contact tolerance during the whole slide (what the twin's videos show)."""
+    dt = 1e-4
+    t = np.arange(0.0, duration, dt)
+    v_rel = np.asarray(v_rel, dtype=float)
+    x, v = np.array([0.05, 0.2]), np.zeros(2)
+    pos = np.empty((t.size, 2))
+    for k, tk in enumerate(t):
+        pos[k] = x
+        if tk < t_rel - push_s:
+            v = np.zeros(2)
+        elif tk < t_rel:
+            v = v_rel * (tk - (t_rel - push_s)) / push_s
+        else:
+            a = -MU_G * np.sign(v) - DAMPING * v
+            v_new = v + a * dt
+            v = np.where(np.sign(v_new) != np.sign(v), 0.0, v_new)
+        x = x + v * dt
+    times = np.arange(int(duration * fps)) / fps
+    k = np.minimum(np.rint(times / dt).astype(int), t.size - 1)
+    xz = pos[k] + np.random.default_rng(seed).normal(0.0, noise_m, (times.size, 2))
+    moving = np.concatenate([[False], np.linalg.norm(np.diff(pos[k], axis=0), axis=1) > 1e-6])
+    contact = (times >= t_rel - push_s) & ((times < t_rel) | (trailing & moving))
+    return times, xz, np.ones(times.size, bool), contact, v_rel
+
+
+@pytest.mark.parametrize("fps", [25.0, 100.0])
+@pytest.mark.parametrize("v_rel", [(0.0, 0.45), (-0.2, 0.2), (0.35, 0.35), (0.02, 0.25)])
+@pytest.mark.parametrize("seed", [0, 1])
+def test_the_release_velocity_of_a_free_slide_is_estimated(fps, v_rel, seed):
+    """Slow releases (0.25-0.5 m/s: slides of 10-35 mm that stop within 2-4 frames at 25 fps) with the robot
+    trailing within the contact tolerance, the table's deceleration given. The estimate runs high (the slide is
+    extended back into the last pushed frame or two: +15 to +40 % here), never low by more than 10 %:
+    speed within [0.9, 1.45] x the truth, direction within 10 deg (25 fps) / 4 deg (100 fps), release time
+    within 0.08 s (early: up to 7 frames at 100 fps for the slowest slides, where the push and the slide
+    differ by less than the tracking tolerance)."""
+    t_rel = 1.0137 + 0.013 * seed
+    times, xz, found, contact, v_true = _slide_track(v_rel, fps, t_rel=t_rel, seed=seed)
+    est, why = estimate_release(times, xz, found, contact, TRACKER, MU_G, DAMPING)
+    assert why == "ok", why
+    ratio = np.linalg.norm(est.velocity_mps) / np.linalg.norm(v_true)
+    assert 0.9 <= ratio <= 1.45, (est.velocity_mps, v_true)
+    assert release_direction_error_deg(est.velocity_mps[None], v_true)[0] < (10.0 if fps < 50 else 4.0)
+    assert -0.08 <= est.release_time_s - t_rel <= 1.0 / fps
+    assert est.deceleration_source == "given"
+
+
+def test_the_deceleration_fitted_from_the_video_needs_enough_slide_frames():
+    times, xz, found, contact, v_true = _slide_track((0.35, 0.35), 100.0)
+    est, why = estimate_release(times, xz, found, contact, TRACKER)
+    assert why == "ok" and est.deceleration_source == "video"
+    assert 0.9 <= np.linalg.norm(est.velocity_mps) / np.linalg.norm(v_true) <= 1.45
+    np.testing.assert_allclose(np.abs(est.deceleration_mps2), MU_G, rtol=0.25)
+    times, xz, found, contact, _ = _slide_track((0.0, 0.25), 25.0)  # stops within two frames
+    est, why = estimate_release(times, xz, found, contact, TRACKER)
+    assert est is None and "too few" in why
+
+
+def test_the_old_transition_rule_would_miss_a_trailed_slide_and_the_slide_fit_does_not():
+    """The robot touches the object until it has stopped: no contact-to-free transition precedes the slide."""
+    times, xz, found, contact, v_true = _slide_track((0.0, 0.3), 25.0)
+    last = int(np.flatnonzero(contact)[-1])
+    assert np.linalg.norm(xz[-1] - xz[last + 1]) < TRACKER.min_release_travel_m  # nothing slides after it
+    est, why = estimate_release(times, xz, found, contact, TRACKER, MU_G, DAMPING)
+    assert why == "ok" and abs(est.velocity_mps[1] - 0.3) < 0.075
+
+
+def test_a_throw_the_video_cannot_show_is_a_stated_failure():
+    times, xz, found, contact, _ = _slide_track((0.0, 0.4), 25.0)
+    held = contact.copy()
+    held[-1] = True  # in contact at the last frame: the release (if any) is after the video
+    est, why = estimate_release(times, xz, found, held, TRACKER, MU_G, DAMPING)
+    assert est is None and "not filmed" in why
+    resting = np.repeat(xz[:1], times.size, axis=0)  # touched, never moved
+    est, why = estimate_release(times, resting, found, contact, TRACKER, MU_G, DAMPING)
+    assert est is None and "does not move" in why
+    est, why = estimate_release(times, xz, found, np.zeros_like(contact), TRACKER, MU_G, DAMPING)
+    assert est is None and "never in contact" in why
+    lost = found.copy()
+    lost[:int(np.flatnonzero(contact)[-1])] = False  # not tracked before the slide
+    est, why = estimate_release(times, xz, lost, contact, TRACKER, MU_G, DAMPING)
+    assert est is None and "not tracked" in why
