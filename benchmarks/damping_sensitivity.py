@@ -24,7 +24,7 @@ import numpy as np
 
 from report_io import benchmark_main, uniform_params, write_benchmark_report
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.progress import ProgressLog
 from spirob_olr.sim import RolloutEngine
 
@@ -48,8 +48,8 @@ def probe_commands(engine: RolloutEngine, horizon_s: float) -> dict[str, tuple[n
 
 def measure(cfg, zeta: float, params: np.ndarray) -> dict:
     cfg = {**cfg, "robot": {**cfg["robot"], "damping_ratio": zeta}}
-    scene = scene_from_cfg(cfg)
-    coarse = RolloutEngine(scene, nthread=cfg["parallel"]["nthread"])
+    spec = problem_spec_from_cfg(cfg)  # the model of this damping ratio, every condition
+    coarse = RolloutEngine(spec.scene, nthread=cfg["parallel"]["nthread"])
     fine = coarse.finer(4)
     row = {"damping_ratio": zeta}
     probes_c, probes_f = probe_commands(coarse, cfg["horizon_s"]), probe_commands(fine, cfg["horizon_s"])
@@ -57,7 +57,7 @@ def measure(cfg, zeta: float, params: np.ndarray) -> dict:
         a, b = coarse.run(cmd[None], obj), fine.run(probes_f[name][0][None], obj)
         dev = float(np.linalg.norm(a.tip[0] - b.tip[0, ::4], axis=-1).max() * 1e3)
         row[f"{name}_mm"] = "diverged" if a.diverged[0] or b.diverged[0] else round(dev, 1)
-    speeds = np.concatenate([problem_from_cfg(cfg, coarse, c).evaluate(params, judge=False).release_speed_mps
+    speeds = np.concatenate([spec.problem(coarse, c).evaluate(params, judge=False).release_speed_mps
                              for c in THROWS])
     fast = speeds[np.isfinite(speeds) & (speeds > 0.05)]
     row.update({"releases": int(fast.size), "median_speed_mps": float(np.median(fast)) if fast.size else None,

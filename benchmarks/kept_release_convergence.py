@@ -30,7 +30,7 @@ import numpy as np
 
 from report_io import benchmark_main
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.objectives import release_direction_error_deg, release_velocity_of
 from spirob_olr.pipeline.solve import solve_with
 from spirob_olr.progress import ProgressLog
@@ -41,14 +41,15 @@ from spirob_olr.sim import RolloutEngine
 def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     """Search at every timestep of ``benchmark.timesteps_s``, re-run the kept p finer and print the figures."""
     cond = TaskCondition.throw(opts["x_m"], opts["z_m"], opts["direction_deg"], opts["v_min_mps"])
+    spec = problem_spec_from_cfg(cfg)
     with ProgressLog(len(opts["timesteps_s"]), "kept_release_convergence (timesteps)", every_unit=True) as log:
         for dt in opts["timesteps_s"]:
-            scene = scene_from_cfg(cfg)
+            scene = spec.scene
             engine = RolloutEngine(dataclasses.replace(scene, sim=dataclasses.replace(scene.sim, timestep_s=dt)),
                                    nthread=cfg["parallel"]["nthread"])
-            problem = problem_from_cfg(cfg, engine, cond)
-            solved = solve_with(problem, cfg["refiners"]["cmaes"], opts["budget"], cfg["seed"],
-                                cfg["optimizer"]["sigma0"], stop_on_success=True)
+            problem = spec.problem(engine, cond)
+            solved = solve_with(problem, spec.refiners["cmaes"], opts["budget"], cfg["seed"], spec.sigma0,
+                                stop_on_success=True)
             print(f"\n{dt * 1e3:.2f} ms: search success={solved.refine.success} "
                   f"(first at {solved.refine.evals_to_success or '-'} of {opts['budget']} rollouts)")
             kept = solved.solution[None]

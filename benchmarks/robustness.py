@@ -28,7 +28,7 @@ import numpy as np
 
 from report_io import ROOT, benchmark_main, write_benchmark_report
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.pipeline.parallel import read_record
 from spirob_olr.progress import ProgressLog
 from spirob_olr.sim import RolloutEngine
@@ -71,12 +71,11 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     rows = []
     with ProgressLog(len(models), "robustness (perturbed models)", every_unit=True) as log:
         for m, k in enumerate(models):
-            pcfg = perturbed_cfg(cfg, k)
-            engine = RolloutEngine(scene_from_cfg(pcfg), nthread=cfg["parallel"]["nthread"])
+            spec = problem_spec_from_cfg(perturbed_cfg(cfg, k))  # one perturbed model, every condition
+            engine = RolloutEngine(spec.scene, nthread=cfg["parallel"]["nthread"])
             row = {"model": m, **{key: round(float(v), 3) for key, v in k.items()}}
             for setting, rs in records.items():
-                kept = sum(judge_kept(problem_from_cfg(pcfg, engine,
-                                                       shifted(TaskCondition.from_dict(r["condition"]), k)),
+                kept = sum(judge_kept(spec.problem(engine, shifted(TaskCondition.from_dict(r["condition"]), k)),
                                       np.asarray(r["p"])).success for r in rs)
                 row[setting] = f"{kept}/{len(rs)}"
             rows.append(row)

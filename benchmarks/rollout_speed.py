@@ -39,7 +39,7 @@ from omegaconf import OmegaConf
 
 from report_io import benchmark_main, uniform_params, write_benchmark_report
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.progress import ProgressLog
 from spirob_olr.sim import RolloutEngine
 
@@ -71,9 +71,9 @@ def bare_steps(engine: RolloutEngine, commands: np.ndarray, object_xz) -> None:
 
 
 def measure(cfg, params: np.ndarray, threads: int, repeats: int) -> dict:
-    scene = scene_from_cfg(cfg)
-    serial, threaded = RolloutEngine(scene, nthread=1), RolloutEngine(scene, nthread=threads)
-    one, many = problem_from_cfg(cfg, serial, CONDITION), problem_from_cfg(cfg, threaded, CONDITION)
+    spec = problem_spec_from_cfg(cfg)
+    serial, threaded = RolloutEngine(spec.scene, nthread=1), RolloutEngine(spec.scene, nthread=threads)
+    one, many = spec.problem(serial, CONDITION), spec.problem(threaded, CONDITION)
     many.rollout(params[:2])  # warm up the thread pool
     n = len(params)
     cpu_one, wall_one = best_of(repeats, lambda: one.rollout(params))

@@ -38,7 +38,7 @@ import numpy as np
 
 from report_io import benchmark_main, with_options, write_benchmark_report
 from spirob_olr.conditions import ReachMap, Workspace, sample_conditions
-from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.pipeline.solve import solve_with
 from spirob_olr.progress import ProgressLog
 from spirob_olr.sim import RolloutEngine
@@ -51,7 +51,8 @@ PAPER_HARDWARE = {135.0: (0.956, 4.4), 45.0: (0.555, 3.8), 90.0: (0.827, 4.6)}
 @benchmark_main("solve_rate")
 def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     """Solve every sampled position, re-run every success finer; print and report the table."""
-    scene = scene_from_cfg(cfg)
+    spec = problem_spec_from_cfg(cfg)
+    scene = spec.scene
     engine = RolloutEngine(scene, nthread=cfg["parallel"]["nthread"])
     fine, finer = engine.finer(4), engine.finer(8)
     reach = ReachMap.build(engine)
@@ -65,14 +66,13 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
             conditions = sample_conditions(count, opts["seed"] + k, Workspace(), reach, units, radius, task=task,
                                            direction_deg=direction, v_min_mps=v_min)
             for cond in conditions:
-                problem = problem_from_cfg(cfg, engine, cond)
-                solved = solve_with(problem, cfg["refiners"]["cmaes"], budget, cfg["seed"], cfg["optimizer"]["sigma0"],
-                       stop_on_success=True)
+                problem = spec.problem(engine, cond)
+                solved = solve_with(problem, spec.refiners["cmaes"], budget, cfg["seed"], spec.sigma0,
+                                    stop_on_success=True)
                 res = solved.refine
                 fine_ok = finer_ok = None
                 if res.success:  # judged with the configured verification switched off: each timestep alone
-                    fine_ok, finer_ok = (bool(dataclasses.replace(problem_from_cfg(cfg, e, cond),
-                                                                  verify_timestep_divisor=1)
+                    fine_ok, finer_ok = (bool(dataclasses.replace(spec.problem(e, cond), verify_timestep_divisor=1)
                                               .evaluate(res.success_x[None]).success[0]) for e in (fine, finer))
                 kept = problem.evaluate(solved.solution[None], judge=False)  # the first success, else the best
                 dir_err, speed = float(kept.direction_error_deg[0]), float(kept.release_speed_mps[0])

@@ -26,7 +26,7 @@ import numpy as np
 
 from report_io import benchmark_main
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.pipeline.solve import solve_with
 from spirob_olr.problem import Problem
 from spirob_olr.progress import ProgressLog
@@ -52,11 +52,12 @@ class RecordingProblem(Problem):
 @benchmark_main("throw_convergence")
 def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     """Search one throw condition, re-run the last passing candidates finer and print the figures."""
-    engine = RolloutEngine(scene_from_cfg(cfg), nthread=cfg["parallel"]["nthread"])
+    spec = problem_spec_from_cfg(cfg)
+    engine = RolloutEngine(spec.scene, nthread=cfg["parallel"]["nthread"])
     cond = TaskCondition.throw(opts["x_m"], opts["z_m"], opts["direction_deg"], opts["v_min_mps"])
-    plain = dataclasses.replace(problem_from_cfg(cfg, engine, cond), verify_timestep_divisor=1)
+    plain = dataclasses.replace(spec.problem(engine, cond), verify_timestep_divisor=1)
     problem = RecordingProblem(**{f.name: getattr(plain, f.name) for f in dataclasses.fields(Problem)})
-    solve_with(problem, cfg["refiners"]["cmaes"], opts["budget"], cfg["seed"], cfg["optimizer"]["sigma0"],
+    solve_with(problem, spec.refiners["cmaes"], opts["budget"], cfg["seed"], spec.sigma0,
                stop_on_success=False)
     if not problem.passed:
         print(f"no candidate of {opts['budget']} passes at {engine.timestep * 1e3:.1f} ms")

@@ -29,7 +29,7 @@ import numpy as np
 
 from report_io import benchmark_main, uniform_params, write_benchmark_report
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.config import ProblemSpec, problem_spec_from_cfg
 from spirob_olr.objectives import release_direction_error_deg, release_velocity_of
 from spirob_olr.progress import ProgressLog
 from spirob_olr.sim import RolloutEngine
@@ -40,25 +40,25 @@ GRASPS = [TaskCondition.grasp(-0.04, 0.40), TaskCondition.grasp(0.12, 0.15)]
 MAX_MEDIAN_DIRECTION_DEG, MIN_WITHIN_5_DEG, MAX_GRASP_END_MM = 1.5, 0.90, 2.0
 
 
-def rollouts(cfg, timestep_s: float, params: np.ndarray, log: ProgressLog) -> tuple[list, list]:
-    """(release velocities (n, 2) per throw condition, end states (n, N + 1, 2) m per grasp condition);
-    ``log`` counts each condition's batch."""
-    scene = scene_from_cfg(cfg)
-    scene = dataclasses.replace(scene, sim=dataclasses.replace(scene.sim, timestep_s=timestep_s))
-    engine = RolloutEngine(scene, nthread=cfg["parallel"]["nthread"])
+def rollouts(spec: ProblemSpec, nthread: int, timestep_s: float, params: np.ndarray,
+             log: ProgressLog) -> tuple[list, list]:
+    """(release velocities (n, 2) per throw condition, end states (n, N + 1, 2) m per grasp condition) at
+    ``timestep_s`` (s); ``log`` counts each condition's batch."""
+    scene = dataclasses.replace(spec.scene, sim=dataclasses.replace(spec.scene.sim, timestep_s=timestep_s))
+    engine = RolloutEngine(scene, nthread=nthread)
     releases, ends = [], []
     for c in THROWS:
-        releases.append(release_velocity_of(problem_from_cfg(cfg, engine, c).rollout(params)))
+        releases.append(release_velocity_of(spec.problem(engine, c).rollout(params)))
         log.update()
     for c in GRASPS:
-        traj = problem_from_cfg(cfg, engine, c).rollout(params)
+        traj = spec.problem(engine, c).rollout(params)
         ends.append(np.concatenate([traj.body[:, -1], traj.object_pos[:, -1, None]], axis=1))
         log.update()
     return releases, ends
 
 
-def measure(cfg, dt: float, params: np.ndarray, log: ProgressLog) -> dict:
-    (v1s, e1s), (v2s, e2s) = rollouts(cfg, dt, params, log), rollouts(cfg, dt / 4, params, log)
+def measure(spec: ProblemSpec, nthread: int, dt: float, params: np.ndarray, log: ProgressLog) -> dict:
+    (v1s, e1s), (v2s, e2s) = rollouts(spec, nthread, dt, params, log), rollouts(spec, nthread, dt / 4, params, log)
     diffs = []
     for v1, v2 in zip(v1s, v2s):
         ok = (np.linalg.norm(v1, axis=1) > 0.1) & (np.linalg.norm(v2, axis=1) > 0)  # False for NaN
@@ -79,11 +79,12 @@ def measure(cfg, dt: float, params: np.ndarray, log: ProgressLog) -> dict:
 def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     """Measure every dt of ``benchmark.timesteps_s`` against dt / 4; print and report the table."""
     params = uniform_params(cfg, opts["samples"], opts["seed"])
+    spec = problem_spec_from_cfg(cfg)
     rows = []
     units = len(opts["timesteps_s"]) * 2 * (len(THROWS) + len(GRASPS))  # one batch per condition at dt and dt / 4
     with ProgressLog(units, "timestep_sensitivity (condition batches)", every_unit=True) as log:
         for dt in sorted(opts["timesteps_s"]):
-            row = measure(cfg, dt, params, log)
+            row = measure(spec, cfg["parallel"]["nthread"], dt, params, log)
             rows.append(row)
             print(f"dt {row['dt_ms']:.2f} ms vs dt/4: {row['releases']} releases, median direction difference "
                   f"{row['median_direction_deg']:.2f} deg, within 5 deg {row['within_5_deg']:.2f}; grasp end state "

@@ -48,7 +48,7 @@ import numpy as np
 from report_io import ROOT, benchmark_main, with_options, write_benchmark_report
 from spirob_olr.cli import InputError
 from spirob_olr.conditions import ReachMap, read_conditions
-from spirob_olr.config import bounds_from_cfg, problem_from_cfg, scene_from_cfg
+from spirob_olr.config import ProblemSpec, problem_spec_from_cfg
 from spirob_olr.learn.config import WarmStartConfig
 from spirob_olr.learn.train import train_warmstart
 from spirob_olr.pipeline.comparisons import random_starts
@@ -69,21 +69,23 @@ SIZE_KEYS = ("n_grasp", "n_throw", "grasp_budget", "throw_budget", "starts", "cu
              "curve_starts", "subset_seed", "held_out_seed")
 
 
-def starts_for(ws: WarmStart, cfg: dict, setting: str, conditions: list, kind: str) -> np.ndarray:
+def starts_for(ws: WarmStart, cfg: dict, spec: ProblemSpec, setting: str, conditions: list,
+               kind: str) -> np.ndarray:
     """(n, 24) start p of ``kind`` for ``conditions`` of ``setting``."""
-    return random_starts(cfg, setting, conditions) if kind == "random" else ws.propose(conditions, kind)
+    return random_starts(cfg, spec, setting, conditions) if kind == "random" else ws.propose(conditions, kind)
 
 
-def run_start(cfg: dict, setting: str, conditions: list, starts: np.ndarray, budget: int,
+def run_start(cfg: dict, spec: ProblemSpec, setting: str, conditions: list, starts: np.ndarray, budget: int,
               log: ProgressLog) -> list[dict]:
     """Refine every condition from its start; each record gains ``direct`` (the start's verdict); ``log``
     counts each refinement."""
-    engine = cached_engine(scene_from_cfg(cfg), int(cfg["parallel"]["nthread"]))
+    nthread = int(cfg["parallel"]["nthread"])
+    engine = cached_engine(spec.scene, nthread)
     out = []
     for cond, x0 in zip(conditions, starts):
-        direct = judge_kept(problem_from_cfg(cfg, engine, cond), x0).success
-        rec = refine_job(cfg, cond.to_dict(), budget, refine_seed(cfg, setting, cond.condition_id), True,
-                         x0=x0.tolist())
+        direct = judge_kept(spec.problem(engine, cond), x0).success
+        rec = refine_job(spec, cond.to_dict(), budget, refine_seed(cfg, setting, cond.condition_id), True,
+                         x0=x0.tolist(), nthread=nthread)
         if rec["start_success"] != direct:
             raise RuntimeError(f"{cond.condition_id}: the refinement's start verdict disagrees with judge_kept")
         out.append({**rec, "direct": direct})
@@ -106,14 +108,15 @@ def summarize(records: list[dict], budget: int) -> dict:
             "median_wall_s": float(np.median(walls)), "total_wall_s": float(walls.sum())}
 
 
-def curve_warm_start(cfg: dict, records: list[dict], size: int, seed: int, work: Path) -> WarmStart:
+def curve_warm_start(cfg: dict, spec: ProblemSpec, records: list[dict], size: int, seed: int,
+                     work: Path) -> WarmStart:
     """The MLP retrained on, and the nearest experts of, ``size`` seeded grasp experts plus every throw expert."""
     grasp = [r for r in records if r["xi"][2] < 0.5]
     keep = {grasp[i]["condition_id"] for i in np.random.default_rng(seed).permutation(len(grasp))[:size]}
     subset = [r for r in records if r["xi"][2] >= 0.5 or r["condition_id"] in keep]
     xi, p = expert_dataset(subset)
     config = from_mapping(WarmStartConfig, cfg["model"], "model")
-    model = train_warmstart(xi, p, bounds_from_cfg(cfg), config, work / f"lightning{size}").model
+    model = train_warmstart(xi, p, spec.bounds, config, work / f"lightning{size}").model
     return WarmStart(model, xi, p)
 
 
@@ -121,6 +124,7 @@ def curve_warm_start(cfg: dict, records: list[dict], size: int, seed: int, work:
 def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     """Refine from every start, then the expert-count curve; print and report the tables and the targets."""
     settings = list(cfg["profile"]["settings"])
+    spec = problem_spec_from_cfg(cfg)  # built once, handed to every refinement
     records = training_records(read_expert_records(ROOT / "data" / "conditions", ROOT / "data" / "experts",
                                                    settings), cfg["model"]["successes_only"])
     ws = load_warm_start(ROOT / "models" / "warmstart", records=records)
@@ -138,16 +142,16 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
         for setting, conditions in tests.items():
             task = tasks[setting]
             for kind in opts["starts"]:
-                recs = run_start(cfg, setting, conditions, starts_for(ws, cfg, setting, conditions, kind),
-                                 budgets[task], log)
+                recs = run_start(cfg, spec, setting, conditions,
+                                 starts_for(ws, cfg, spec, setting, conditions, kind), budgets[task], log)
                 rows.append({"setting": setting, "start": kind, "experts": len(ws.xi_train),
                              **summarize(recs, budgets[task])})
                 print_row(rows[-1])
         with tempfile.TemporaryDirectory() as tmp:
             for size in opts["curve_sizes"]:
-                sub = curve_warm_start(cfg, records, size, opts["subset_seed"], Path(tmp))
+                sub = curve_warm_start(cfg, spec, records, size, opts["subset_seed"], Path(tmp))
                 for kind in opts["curve_starts"]:
-                    recs = run_start(cfg, "grasp", curve_tests, sub.propose(curve_tests, kind),
+                    recs = run_start(cfg, spec, "grasp", curve_tests, sub.propose(curve_tests, kind),
                                      opts["grasp_budget"], log)
                     curve.append({"setting": "grasp (curve)", "start": kind, "experts": len(sub.xi_train),
                                   "grasp_experts": size, **summarize(recs, opts["grasp_budget"])})

@@ -14,14 +14,16 @@ from common import (
     stage_run,
     write_json,
 )
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.pipeline.experts import generate_experts, summarize
 
 
 def main(setting: str) -> None:
     cfg = load_params()
+    spec = problem_spec_from_cfg(cfg)  # the typed problem config, built once and handed to every job
     conditions = read_conditions(ROOT / "data" / "conditions" / setting / "train.json")
     with stage_run(cfg, f"generate_experts@{setting}", outputs=metric_files(f"experts/{setting}")):
-        records = generate_experts(cfg, conditions, ROOT / "data" / "experts" / setting, setting,
+        records = generate_experts(cfg, spec, conditions, ROOT / "data" / "experts" / setting, setting,
                                    on_record=log_condition_run)
         summary = summarize(records)
         walls = [r["wall_time_s"] for r in records]

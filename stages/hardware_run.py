@@ -17,7 +17,7 @@ import time
 from pathlib import Path
 
 from common import ROOT, load_params, log_metrics, metric_files, stage_run, write_json
-from spirob_olr.config import scene_from_cfg
+from spirob_olr.config import ProblemSpec, problem_spec_from_cfg
 from spirob_olr.hardware.pipeline import hardware_summary, run_hardware_protocol
 from spirob_olr.hardware.report import hardware_report
 from spirob_olr.hardware.spec import hardware_from_cfg
@@ -43,14 +43,15 @@ def read_setting_records(records_root: Path, settings) -> tuple[dict, dict]:
     return records, skipped
 
 
-def hardware_trials(cfg, records: dict) -> list:
+def hardware_trials(cfg, spec: ProblemSpec, records: dict) -> list:
     """The first N records of each setting as trials; the obstacle grasps re-refined with the obstacle in place
     (CMA-ES from the record's p, ``hardware.obstacle.budget`` rollouts, stopping at the first success)."""
-    hw, scene = hardware_from_cfg(cfg), scene_from_cfg(cfg)
+    hw, scene = hardware_from_cfg(cfg), spec.scene
     trials = select_trials(records, hw.trials)
     for trial, condition in place_obstacles(trials, hw.obstacle, scene.design.units(), float(scene.object.radius_m)):
         seed = condition_seed(int(cfg["seed"]), HARDWARE_SEED_SALT, trial.index)
-        record = refine_job(cfg, condition.to_dict(), int(hw.obstacle.budget), seed, True, x0=trial.p.tolist())
+        record = refine_job(spec, condition.to_dict(), int(hw.obstacle.budget), seed, True, x0=trial.p.tolist(),
+                            nthread=int(cfg["parallel"]["nthread"]))
         apply_rerefinement(trial, condition, record, seed, print)
     return trials
 
@@ -62,6 +63,7 @@ def main() -> None:
     args = parser.parse_args()
     out = args.out.resolve()
     cfg = load_params()
+    spec = problem_spec_from_cfg(cfg)  # the typed problem config, built once and handed down
     settings = [s for s in cfg["profile"]["settings"] if s in SETTINGS]
     records, skipped = read_setting_records(args.records, settings)
     start = time.perf_counter()
@@ -69,8 +71,8 @@ def main() -> None:
     outputs = [ROOT / "reports" / "hardware.md", *metric_files("hardware")]
     with stage_run(cfg, "hardware_run", outputs=outputs) if tracked else contextlib.nullcontext():
         metrics, results, timing = run_hardware_protocol(
-            cfg, hardware_trials(cfg, records), out / "data" / "hardware" / "export", out / "results" / "hardware",
-            skipped)
+            cfg, spec, hardware_trials(cfg, spec, records), out / "data" / "hardware" / "export",
+            out / "results" / "hardware", skipped)
         total_s = time.perf_counter() - start
         # every figure beside the trials; `dvc metrics show` lists the headline only (one column each)
         write_json(out / "results" / "hardware" / "metrics.json", metrics)

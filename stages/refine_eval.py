@@ -13,16 +13,18 @@ from common import (
     warm_starts,
     write_refine_metrics,
 )
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.pipeline.refine import refine_conditions
 
 
 def main(setting: str) -> None:
     cfg = load_params()
+    spec = problem_spec_from_cfg(cfg)  # the typed problem config, built once and handed to every job
     test = read_conditions(ROOT / "data" / "conditions" / setting / "test.json")
     starts = warm_starts(cfg, test)
     with stage_run(cfg, f"refine_eval@{setting}", outputs=metric_files(f"refine/{setting}")):
-        records = refine_conditions(cfg, test, starts, ROOT / "results" / "refine_eval" / setting / "cmaes", setting,
-                                    on_record=log_condition_run)
+        records = refine_conditions(cfg, spec, test, starts, ROOT / "results" / "refine_eval" / setting / "cmaes",
+                                    setting, on_record=log_condition_run)
         write_refine_metrics(f"refine/{setting}", records)
 
 

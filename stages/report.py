@@ -4,6 +4,7 @@ import numpy as np
 
 from common import ROOT, load_params, read_conditions, read_json, stage_run, write_json
 from spirob_olr.conditions import ReachMap
+from spirob_olr.config import ProblemSpec, problem_spec_from_cfg
 from spirob_olr.pipeline.figures import anytime_rows, report_figures
 from spirob_olr.pipeline.parallel import read_records
 from spirob_olr.pipeline.provenance import provenance_header, stamp
@@ -31,7 +32,7 @@ def figures_section(task: str, paths: dict, settings: list[str]) -> str:
     return "\n".join(lines)
 
 
-def report(cfg: dict) -> None:
+def report(cfg: dict, spec: ProblemSpec) -> None:
     metrics, timing = ROOT / "metrics", ROOT / "metrics" / "timing"
     settings = cfg["profile"]["settings"]
     conditions = read_json(metrics / "conditions.json")
@@ -75,8 +76,8 @@ def report(cfg: dict) -> None:
         write_json(ROOT / "plots" / "anytime" / f"{setting}.json", anytime_rows(by_method))
     rows = read_json(metrics / "warmstart_history.json")
     history = {k: [row[k] for row in rows] for k in (rows[0] if rows else {})}
-    paths = report_figures(cfg, records, train, ReachMap.from_npz(ROOT / "data" / "conditions" / "reach.npz"),
-                           history, ROOT / "reports" / "figures", anytime)
+    reach = ReachMap.from_npz(ROOT / "data" / "conditions" / "reach.npz")
+    paths = report_figures(cfg, spec, records, train, reach, history, ROOT / "reports" / "figures", anytime)
 
     texts = {}
     if "grasp" in settings:
@@ -114,9 +115,10 @@ def report(cfg: dict) -> None:
 
 def main() -> None:
     cfg = load_params()
+    spec = problem_spec_from_cfg(cfg)  # the typed problem config of the replayed figures, built once
     outputs = [ROOT / "reports" / f"{name}.md" for name in ("grasp", "throw", "comparisons")]
     with stage_run(cfg, "report", outputs=[*outputs, ROOT / "reports" / "figures", ROOT / "plots" / "anytime"]):
-        report(cfg)
+        report(cfg, spec)
 
 
 if __name__ == "__main__":

@@ -15,7 +15,7 @@ from hydra.errors import ConfigCompositionException
 
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import bounds_from_cfg
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.pipeline import parallel as par
 from spirob_olr.pipeline.checks import check_config
 from spirob_olr.pipeline.jobs import refine_job
@@ -31,7 +31,8 @@ def cfg():
 
 
 def items(cfg, budget=20):
-    return [(c.condition_id, {"cfg": cfg, "condition": c.to_dict(), "budget": budget, "seed": i,
+    spec = problem_spec_from_cfg(cfg)
+    return [(c.condition_id, {"spec": spec, "condition": c.to_dict(), "budget": budget, "seed": i,
                               "stop_on_success": False}) for i, c in enumerate(CONDITIONS)]
 
 
@@ -48,25 +49,27 @@ def test_finished_conditions_are_reused_and_stale_ones_recomputed(cfg, tmp_path,
         return refine_job(**kwargs)
 
     serial = {**cfg["parallel"], "n_jobs": 1}
-    first = par.run_conditions(counting_job, items(cfg), tmp_path, serial, key_parts={"v": 1})
+    nthread = {"nthread": int(cfg["parallel"]["nthread"])}
+    first = par.run_conditions(counting_job, items(cfg), tmp_path, serial, key_parts={"v": 1}, job_options=nthread)
     assert len(calls) == 2 and all((tmp_path / f"{c.condition_id}.json").is_file() for c in CONDITIONS)
     # a "killed" run: one file lost, the other kept -> only the lost one is recomputed
     (tmp_path / f"{CONDITIONS[1].condition_id}.json").unlink()
-    again = par.run_conditions(counting_job, items(cfg), tmp_path, serial, key_parts={"v": 1})
+    again = par.run_conditions(counting_job, items(cfg), tmp_path, serial, key_parts={"v": 1}, job_options=nthread)
     assert calls == [-0.04, -0.12, -0.12]
     assert strip_time(again) == strip_time(first)
     # a different configuration never reuses the old files
-    par.run_conditions(counting_job, items(cfg), tmp_path, serial, key_parts={"v": 2})
+    par.run_conditions(counting_job, items(cfg), tmp_path, serial, key_parts={"v": 2}, job_options=nthread)
     assert len(calls) == 5
     assert all(r["evaluations"] == 20 for r in first)
 
 
 def test_dask_local_cluster_gives_the_same_records_as_loky(cfg, tmp_path):
     loky = par.run_conditions(refine_job, items(cfg), tmp_path / "loky",
-                              {**cfg["parallel"], "backend": "loky", "n_jobs": 2, "nthread": 1}, key_parts=0)
+                              {**cfg["parallel"], "backend": "loky", "n_jobs": 2, "nthread": 1}, key_parts=0,
+                              job_options={"nthread": 1})
     dask = par.run_conditions(refine_job, items(cfg), tmp_path / "dask",
                               {**cfg["parallel"], "backend": "dask", "n_jobs": 2, "nthread": 1,
-                               "scheduler_address": None}, key_parts=0)
+                               "scheduler_address": None}, key_parts=0, job_options={"nthread": 1})
     assert strip_time(dask) == strip_time(loky)
 
 
@@ -179,18 +182,19 @@ def test_baselines_start_where_they_should_and_spend_the_same_budget(cfg, tmp_pa
                for k, c in enumerate(CONDITIONS)]
     target = [TaskCondition.grasp(-0.11, 0.16)]  # nearest to CONDITIONS[1]
     nn = np.array([r["p"] for r in experts[:1]])  # the "NN prediction": expert 0's p
-    near = run_baseline(small, "grasp", "nearest_cmaes", target, nn, experts, tmp_path / "near")
+    spec = problem_spec_from_cfg(cfg)
+    near = run_baseline(small, spec, "grasp", "nearest_cmaes", target, nn, experts, tmp_path / "near")
     assert near[0]["start_p"] == experts[1]["p"] and near[0]["method"] == "cmaes"
-    de = run_baseline(small, "grasp", "de", target, nn, experts, tmp_path / "de")
+    de = run_baseline(small, spec, "grasp", "de", target, nn, experts, tmp_path / "de")
     assert de[0]["start_p"] == experts[0]["p"] and de[0]["method"] == "de" and de[0]["evaluations"] <= 3
     with pytest.raises(ValueError, match="no expert of this setting"):
-        run_baseline(small, "grasp", "ws_cmaes", [TaskCondition.throw(0.1, 0.2, 90.0, 0.24)], nn, experts,
+        run_baseline(small, spec, "grasp", "ws_cmaes", [TaskCondition.throw(0.1, 0.2, 90.0, 0.24)], nn, experts,
                      tmp_path / "ws")
     with pytest.raises(ValueError, match="unknown baseline 'adam'"):
-        run_baseline(small, "grasp", "adam", target, nn, experts, tmp_path / "x")
+        run_baseline(small, spec, "grasp", "adam", target, nn, experts, tmp_path / "x")
     three = [TaskCondition.grasp(-0.1 + 0.05 * k, 0.2) for k in range(3)]
-    starts, box = random_starts(cfg, "grasp", three), bounds_from_cfg(cfg)
-    np.testing.assert_array_equal(starts, random_starts(cfg, "grasp", three))  # seeded
-    np.testing.assert_array_equal(starts[2:], random_starts(cfg, "grasp", three[2:]))  # by identity, not position
+    starts, box = random_starts(cfg, spec, "grasp", three), spec.bounds
+    np.testing.assert_array_equal(starts, random_starts(cfg, spec, "grasp", three))  # seeded
+    np.testing.assert_array_equal(starts[2:], random_starts(cfg, spec, "grasp", three[2:]))  # by identity, not position
     assert starts.shape == (3, 24) and len({tuple(s) for s in starts}) == 3
     assert np.all((starts >= box.lower) & (starts <= box.upper))

@@ -17,6 +17,7 @@ import pytest
 
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.pipeline.checks import check_config
 from spirob_olr.pipeline.comparisons import run_ablation
 from spirob_olr.pipeline.experts import generate_experts
@@ -51,7 +52,7 @@ def starts():
 def refined(cfg, starts, tmp_path_factory):
     """One refinement of both conditions: (directory, records)."""
     out = tmp_path_factory.mktemp("refined")
-    return out, refine_conditions(cfg, CONDITIONS, starts, out, "grasp")
+    return out, refine_conditions(cfg, problem_spec_from_cfg(cfg), CONDITIONS, starts, out, "grasp")
 
 
 def without_time(record):
@@ -70,18 +71,19 @@ def copy_of(directory, tmp_path):
 
 def test_a_condition_refined_alone_or_in_a_set_gives_the_same_record(cfg, starts, refined, tmp_path):
     _, together = refined
-    alone = refine_conditions(cfg, CONDITIONS[1:], starts[1:], tmp_path / "alone", "grasp")
+    alone = refine_conditions(cfg, problem_spec_from_cfg(cfg), CONDITIONS[1:], starts[1:], tmp_path / "alone", "grasp")
     assert without_time(alone[0]) == without_time(together[1])
     assert together[0]["seed"] != together[1]["seed"]
     # the no-NN ablation's random start is the condition's own too
-    abl_set = run_ablation(cfg, "grasp", "no_nn", CONDITIONS, starts, tmp_path / "abl_set")
-    abl_one = run_ablation(cfg, "grasp", "no_nn", CONDITIONS[1:], starts[1:], tmp_path / "abl_one")
+    spec = problem_spec_from_cfg(cfg)
+    abl_set = run_ablation(cfg, spec, "grasp", "no_nn", CONDITIONS, starts, tmp_path / "abl_set")
+    abl_one = run_ablation(cfg, spec, "grasp", "no_nn", CONDITIONS[1:], starts[1:], tmp_path / "abl_one")
     assert without_time(abl_one[0]) == without_time(abl_set[1])
 
 
 def test_an_expert_generated_alone_or_in_a_set_gives_the_same_record(cfg, tmp_path):
-    together = generate_experts(cfg, CONDITIONS, tmp_path / "set", "grasp")
-    alone = generate_experts(cfg, CONDITIONS[1:], tmp_path / "one", "grasp")
+    together = generate_experts(cfg, problem_spec_from_cfg(cfg), CONDITIONS, tmp_path / "set", "grasp")
+    alone = generate_experts(cfg, problem_spec_from_cfg(cfg), CONDITIONS[1:], tmp_path / "one", "grasp")
     assert without_time(alone[0]) == without_time(together[1])
 
 
@@ -138,17 +140,17 @@ def test_a_setting_that_cannot_change_a_result_reuses_every_record(cfg, starts, 
     directory = copy_of(refined[0], tmp_path)
     before = mtimes(directory)
     other = with_value(cfg, key, changed(lookup(cfg, key)))
-    again = refine_conditions(other, CONDITIONS, starts, directory, "grasp")
+    again = refine_conditions(other, problem_spec_from_cfg(other), CONDITIONS, starts, directory, "grasp")
     assert mtimes(directory) == before, f"changing {key} recomputed a record"
     assert again == refined[1]  # wall times included: nothing was rerun
 
 
 def test_experts_are_reused_when_every_neutral_setting_changes_at_once(cfg, tmp_path):
-    first = generate_experts(cfg, CONDITIONS[:1], tmp_path, "grasp")
+    first = generate_experts(cfg, problem_spec_from_cfg(cfg), CONDITIONS[:1], tmp_path, "grasp")
     before, other = mtimes(tmp_path), cfg
     for key in neutral_keys():
         other = with_value(other, key, changed(lookup(other, key)))
-    assert generate_experts(other, CONDITIONS[:1], tmp_path, "grasp") == first
+    assert generate_experts(other, problem_spec_from_cfg(other), CONDITIONS[:1], tmp_path, "grasp") == first
     assert mtimes(tmp_path) == before
 
 
@@ -156,7 +158,7 @@ def test_a_result_relevant_change_recomputes(cfg, starts, refined, tmp_path):
     directory = copy_of(refined[0], tmp_path)
     before = mtimes(directory)
     other = with_value(cfg, "objective.w_gap", 2 * cfg["objective"]["w_gap"] + 1)
-    again = refine_conditions(other, CONDITIONS, starts, directory, "grasp")
+    again = refine_conditions(other, problem_spec_from_cfg(other), CONDITIONS, starts, directory, "grasp")
     after = mtimes(directory)
     assert all(after[name] != before[name] for name in before)
     assert [r["fingerprint"] for r in again] != [r["fingerprint"] for r in refined[1]]
@@ -186,7 +188,7 @@ def test_a_damaged_record_is_named_moved_aside_and_recomputed(cfg, starts, refin
         read_records(directory, [c.condition_id for c in CONDITIONS])
     before = mtimes(directory)
     with caplog.at_level(logging.WARNING, logger="spirob_olr.pipeline.parallel"):
-        again = refine_conditions(cfg, CONDITIONS, starts, directory, "grasp")
+        again = refine_conditions(cfg, problem_spec_from_cfg(cfg), CONDITIONS, starts, directory, "grasp")
     assert any(name in r.getMessage() and r.levelno == logging.WARNING for r in caplog.records)
     assert (directory / f"{name}.corrupt").is_file()
     assert mtimes(directory)[name] != before[name]  # recomputed ...
@@ -199,8 +201,8 @@ def test_a_damaged_record_is_named_moved_aside_and_recomputed(cfg, starts, refin
 def test_a_record_from_another_config_is_recomputed_not_reused(cfg, starts, refined, tmp_path):
     directory = tmp_path / "records"
     other = with_value(cfg, "objective.w_gap", 2 * cfg["objective"]["w_gap"] + 1)
-    stale = refine_conditions(other, CONDITIONS[:1], starts[:1], directory, "grasp")
-    again = refine_conditions(cfg, CONDITIONS[:1], starts[:1], directory, "grasp")
+    stale = refine_conditions(other, problem_spec_from_cfg(other), CONDITIONS[:1], starts[:1], directory, "grasp")
+    again = refine_conditions(cfg, problem_spec_from_cfg(cfg), CONDITIONS[:1], starts[:1], directory, "grasp")
     assert again[0]["fingerprint"] != stale[0]["fingerprint"]
     assert without_time(again[0]) == without_time(refined[1][0])
     assert not list(directory.glob("*.corrupt"))  # stale, not corrupt: simply overwritten

@@ -9,7 +9,7 @@ import pytest
 from spirob_olr.actuation import DEFAULT_BOUNDS, mirror_params, neutral_p
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition, mirror_xi
-from spirob_olr.config import problem_from_cfg, scene_from_cfg
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.learn.config import START_KINDS, WarmStartConfig
 from spirob_olr.learn.train import train_warmstart
 from spirob_olr.pipeline.experts import read_expert_records
@@ -109,14 +109,15 @@ def test_the_proposed_start_of_a_solved_training_condition_passes_the_verdict():
     assert solved, "no committed grasp expert is a verified success"
     ws = load_warm_start(records=training_records(records, successes_only=True))
     cond = TaskCondition.from_dict(solved[0]["condition"])
-    engine = RolloutEngine(scene_from_cfg(cfg), nthread=2)
+    spec = problem_spec_from_cfg(cfg)
+    engine = RolloutEngine(spec.scene, nthread=2)
     p = ws.propose([cond], "nearest")[0]
     np.testing.assert_array_equal(p, solved[0]["p"])
-    assert judge_kept(problem_from_cfg(cfg, engine, cond), p).success
+    assert judge_kept(spec.problem(engine, cond), p).success
     mirrored = TaskCondition.from_xi(mirror_xi(cond.xi))
     p_mirror = ws.propose([mirrored], "nearest_mirror")[0]
     np.testing.assert_allclose(p_mirror, mirror_params(p))
-    assert judge_kept(problem_from_cfg(cfg, engine, mirrored), p_mirror).success
+    assert judge_kept(spec.problem(engine, mirrored), p_mirror).success
 
 
 def test_start_ablations_refine_from_their_warm_start_and_cost_ablations_from_the_configured_one(model_dir, tmp_path):
@@ -128,18 +129,19 @@ def test_start_ablations_refine_from_their_warm_start_and_cost_ablations_from_th
 
     cfg = copy.deepcopy(check_config(load_config(["profile=smoke"], str(ROOT / "conf"))))
     cfg["profile"]["grasp"]["refine_budget"] = 2
+    spec = problem_spec_from_cfg(cfg)
     ws = load_warm_start(model_dir[0])
     conditions = [TaskCondition.grasp(-0.04, 0.40)]
     configured = ws.propose(conditions, "mlp")
     for name in ("nearest_start", "nearest_mirror_start", "no_nn", "no_gap"):
-        rec = run_ablation(cfg, "grasp", name, conditions, configured, tmp_path / name, warm_start=ws)[0]
+        rec = run_ablation(cfg, spec, "grasp", name, conditions, configured, tmp_path / name, warm_start=ws)[0]
         kind = START_ABLATIONS.get(name)
-        expected = (random_starts(cfg, "grasp", conditions) if kind == "random" else
+        expected = (random_starts(cfg, spec, "grasp", conditions) if kind == "random" else
                     configured if kind is None else ws.propose(conditions, kind))[0]
         np.testing.assert_allclose(rec["start_p"], expected)
         assert rec["evaluations"] <= 2
     with pytest.raises(ValueError, match="pass warm_start"):
-        run_ablation(cfg, "grasp", "mlp_start", conditions, configured, tmp_path / "x")
+        run_ablation(cfg, spec, "grasp", "mlp_start", conditions, configured, tmp_path / "x")
 
 
 def test_the_mlp_cmaes_baseline_is_cmaes_from_the_mlp_start(model_dir, tmp_path):
@@ -152,10 +154,11 @@ def test_the_mlp_cmaes_baseline_is_cmaes_from_the_mlp_start(model_dir, tmp_path)
 
     cfg = copy.deepcopy(check_config(load_config(["profile=smoke"], str(ROOT / "conf"))))
     cfg["profile"]["grasp"]["refine_budget"] = 2
+    spec = problem_spec_from_cfg(cfg)
     ws = load_warm_start(model_dir[0])
     conditions = [TaskCondition.grasp(-0.12, 0.15)]
     p_hat = ws.propose(conditions, "mlp")
-    base = run_baseline(cfg, "grasp", "mlp_cmaes", conditions, p_hat, model_dir[2], tmp_path / "b")[0]
-    ref = refine_conditions(cfg, conditions, p_hat, tmp_path / "r", "grasp")[0]
+    base = run_baseline(cfg, spec, "grasp", "mlp_cmaes", conditions, p_hat, model_dir[2], tmp_path / "b")[0]
+    ref = refine_conditions(cfg, spec, conditions, p_hat, tmp_path / "r", "grasp")[0]
     assert {k: v for k, v in base.items() if k not in ("wall_time_s", "checksum")} == \
         {k: v for k, v in ref.items() if k not in ("wall_time_s", "checksum")}

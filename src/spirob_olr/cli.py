@@ -206,21 +206,22 @@ def solve_and_report(cfg: dict[str, Any], out: Path) -> int:
     (conf/refiner, CMA-ES by
     default; the common initial step is optimizer.sigma0) from the neutral p, or with ``warm_start`` (a trained
     model directory) from its ``model.start`` proposal; write it into ``out``; returns the exit status."""
-    from .config import problem_from_cfg
+    from .config import problem_spec_from_cfg
     from .pipeline.solve import solve_with, write_solution
+    from .sim import RolloutEngine
 
     refiner, warm_start = cfg["method"], cfg["warm_start"]
     cfg, condition = check_solve_inputs(cfg)
-    refiner = cfg["refiners"][refiner]
-    engine = _engine(cfg)
-    problem = problem_from_cfg(cfg, engine, condition)
+    spec = problem_spec_from_cfg(cfg)
+    refiner = spec.refiners[refiner]
+    problem = spec.problem(RolloutEngine(spec.scene, nthread=cfg["parallel"]["nthread"]), condition)
     x0 = None  # the neutral start
     if warm_start is not None:
         from .pipeline.warmstart import load_warm_start
 
         x0 = load_warm_start(warm_start).propose([condition], cfg["model"]["start"])[0]
     opt = cfg["optimizer"]
-    result = solve_with(problem, refiner, budget=opt["budget"], seed=cfg["seed"], scale=opt["sigma0"],
+    result = solve_with(problem, refiner, budget=opt["budget"], seed=cfg["seed"], scale=spec.sigma0,
                         stop_on_success=opt["stop_on_success"], x0=x0)
     summary = write_solution(problem, result, out)
     n = summary["evaluations"]

@@ -67,14 +67,14 @@ def _obstacle(values) -> Optional[Any]:
 def cmd_render(args, cfg) -> int:
     from ..actuation import tendon_commands
     from ..conditions import TaskCondition
-    from ..config import problem_from_cfg, scene_from_cfg
+    from ..config import problem_spec_from_cfg
     from ..sim import RolloutEngine
     from ..viz import video
     from .export import read_trial_csv, zoh_commands
     from .spec import hardware_from_cfg
 
-    hw = hardware_from_cfg(cfg)
-    engine = RolloutEngine(scene_from_cfg(cfg), nthread=1)
+    hw, spec = hardware_from_cfg(cfg), problem_spec_from_cfg(cfg)
+    engine = RolloutEngine(spec.scene, nthread=1)
     horizon = float(args.horizon if args.horizon is not None else cfg["horizon_s"])
     obstacle = _obstacle(args.obstacle)
     object_xz = tuple(args.object) if args.object else (cfg["solve"]["x_m"], cfg["solve"]["z_m"])
@@ -83,7 +83,7 @@ def cmd_render(args, cfg) -> int:
         cond = TaskCondition.from_dict(rec["condition"])
         obstacle = obstacle or cond.obstacle
         object_xz = (cond.object_x_m, cond.object_z_m)
-        commands = problem_from_cfg(cfg, engine, cond).commands(np.asarray(rec["p"], dtype=float)[None])[0]
+        commands = spec.problem(engine, cond).commands(np.asarray(rec["p"], dtype=float)[None])[0]
     elif args.p:
         times = np.arange(engine.nstep_for(horizon)) * engine.timestep
         commands = tendon_commands(_load_p(args.p), times, horizon, float(cfg["actuation"]["phase_width"]))[0]
@@ -147,7 +147,7 @@ def _manifest_trials(manifest: str, ids) -> list[dict]:
 
 def cmd_hw_run(args, cfg) -> int:
     from ..conditions import TaskCondition
-    from ..config import problem_from_cfg, scene_from_cfg
+    from ..config import problem_spec_from_cfg
     from ..sim import RolloutEngine
     from .drivers import DynamixelDriver, RealClock, SimTwinDriver, VirtualClock
     from .export import read_trial_csv
@@ -155,12 +155,12 @@ def cmd_hw_run(args, cfg) -> int:
     from .spec import hardware_from_cfg
     from .verify import reverify
 
-    hw = hardware_from_cfg(cfg)
+    hw, spec = hardware_from_cfg(cfg), problem_spec_from_cfg(cfg)
     backend = args.backend or hw.backend
     dry_run = bool(args.dry_run or hw.dry_run)
     out = Path(args.out)
     stroke = float(cfg["robot"]["stroke_mm"])
-    engine = RolloutEngine(scene_from_cfg(cfg), nthread=int(cfg["parallel"]["nthread"])) if backend == "sim" else None
+    engine = RolloutEngine(spec.scene, nthread=int(cfg["parallel"]["nthread"])) if backend == "sim" else None
     status = 0
     for entry in _manifest_trials(args.manifest, args.trial):
         times, mm = read_trial_csv(Path(args.manifest).parent / entry["csv"])
@@ -183,7 +183,7 @@ def cmd_hw_run(args, cfg) -> int:
         line = (f"{entry['trial_id']}: {backend}{' (dry run)' if dry_run and backend != 'sim' else ''}, "
                 f"{len(log.sent_mm)} commands, {log.n_limited} limited by the driver, log {run_dir / 'log.json'}")
         if twin is not None:
-            sim = reverify(problem_from_cfg(cfg, engine, cond), times, mm, stroke,
+            sim = reverify(spec.problem(engine, cond), times, mm, stroke,
                            traj=twin.traj if log.n_limited == 0 else None)
             line += f"; simulator: {'success' if sim['success'] else 'FAIL'}"
             if twin.video_path:
@@ -195,7 +195,7 @@ def cmd_hw_run(args, cfg) -> int:
 
 def cmd_hw_evaluate(args, cfg) -> int:
     from ..conditions import TaskCondition
-    from ..config import grasp_spec_from_cfg, scene_from_cfg
+    from ..config import problem_spec_from_cfg
     from ..jsonio import write_json_atomic
     from .spec import hardware_from_cfg
     from .video_eval import evaluate_video
@@ -214,9 +214,9 @@ def cmd_hw_evaluate(args, cfg) -> int:
         cond = TaskCondition.throw(0.0, 0.0, args.direction_deg, args.v_min)
     else:
         raise SystemExit("say what the trial was: --manifest M --trial ID, --record R.json, or --task grasp|throw")
-    hw = hardware_from_cfg(cfg)
-    ev = evaluate_video(Path(args.video), cond, hw.camera, hw.tracker, grasp_spec_from_cfg(cfg),
-                        float(cfg["success"]["max_direction_error_deg"]), float(scene_from_cfg(cfg).object.radius_m))
+    hw, spec = hardware_from_cfg(cfg), problem_spec_from_cfg(cfg)
+    ev = evaluate_video(Path(args.video), cond, hw.camera, hw.tracker, spec.grasp_spec, spec.max_direction_error_deg,
+                        float(spec.scene.object.radius_m))
     result = ev.to_dict(tracks=args.tracks)
     if args.out:
         write_json_atomic(Path(args.out), result)

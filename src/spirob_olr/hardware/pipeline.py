@@ -12,7 +12,7 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 
 from joblib import Parallel, delayed
 
-from ..config import motor_from_cfg
+from ..config import ProblemSpec
 from ..jsonio import write_json_atomic
 from .export import write_manifest
 from .protocol import evaluate_real_video, run_trial
@@ -35,11 +35,13 @@ def hardware_summary(cfg: Mapping[str, Any]) -> dict:
             "camera": f"{cam.width_px}x{cam.height_px} px, grid {1000 * cam.grid_spacing_m:g} mm"}
 
 
-def run_hardware_protocol(cfg: Mapping[str, Any], trials: Sequence[Trial], export_dir: Path, run_dir: Path,
-                          skipped: Optional[Mapping[str, str]] = None,
+def run_hardware_protocol(cfg: Mapping[str, Any], spec: ProblemSpec, trials: Sequence[Trial], export_dir: Path,
+                          run_dir: Path, skipped: Optional[Mapping[str, str]] = None,
                           progress: Callable[[str], None] = print) -> tuple[dict, list[dict], dict]:
     """Export, run on the twin, evaluate ``trials``; returns (metrics, results, timing).
 
+    spec: the run's problem config (:func:`~spirob_olr.config.problem_spec_from_cfg`, built by the caller);
+    cfg: the ``hardware`` and ``parallel`` settings.
     trials: :func:`~spirob_olr.hardware.trials.select_trials` of the refined
     records, the obstacle grasps already re-refined (the stage). Writes
     ``export_dir/<trial_id>.csv`` + ``manifest.json`` and
@@ -51,7 +53,8 @@ def run_hardware_protocol(cfg: Mapping[str, Any], trials: Sequence[Trial], expor
     export_dir, run_dir = Path(export_dir), Path(run_dir)
     export_dir.mkdir(parents=True, exist_ok=True)
     run_dir.mkdir(parents=True, exist_ok=True)
-    jobs = (delayed(run_trial)(dict(cfg), hw, t, str(export_dir), str(run_dir)) for t in trials)
+    nthread = int(cfg["parallel"]["nthread"])
+    jobs = (delayed(run_trial)(spec, hw, t, str(export_dir), str(run_dir), nthread) for t in trials)
     results = []
     for r in Parallel(n_jobs=min(hw.n_jobs, len(trials)), return_as="generator")(jobs):
         progress(f"{r['trial_id']}: factor {r['export']['factor']:.2f}, {r['export']['duration_s']:.1f} s; "
@@ -59,7 +62,7 @@ def run_hardware_protocol(cfg: Mapping[str, Any], trials: Sequence[Trial], expor
                  f"{'success' if r['video']['success'] else 'fail'} ({r['video']['reason']})")
         results.append(r)
     write_manifest([r["export"] for r in results], export_dir / "manifest.json")
-    motor = motor_from_cfg(cfg)
+    motor = spec.motor
     if motor.limited and motor.rate_limit_mm_s <= hw.export.max_rate_mm_s:
         # the optimizer refined what these motors execute: no profile may need a stretch
         stretched = [r["trial_id"] for r in results if r["export"]["factor"] != 1.0]
@@ -70,11 +73,11 @@ def run_hardware_protocol(cfg: Mapping[str, Any], trials: Sequence[Trial], expor
     settings = list(dict.fromkeys(t.setting for t in trials))
     metrics = summarize(results, settings, skipped or {})
     if hw.real_video_dir:
-        metrics["real"] = _real_run(cfg, hw, results)
+        metrics["real"] = _real_run(spec, hw, results)
     return metrics, results, timing
 
 
-def _real_run(cfg, hw, results: Sequence[dict]) -> dict:
+def _real_run(spec: ProblemSpec, hw, results: Sequence[dict]) -> dict:
     """Evaluate supplied real-run videos ``<real_video_dir>/<trial_id>.mp4`` (missing ones are listed)."""
     from ..conditions import TaskCondition
 
@@ -84,7 +87,7 @@ def _real_run(cfg, hw, results: Sequence[dict]) -> dict:
         if not path.is_file():
             out["missing"].append(r["trial_id"])
             continue
-        ev = evaluate_real_video(cfg, hw, TaskCondition.from_dict(r["condition"]), path)
+        ev = evaluate_real_video(spec, hw, TaskCondition.from_dict(r["condition"]), path)
         s = out.setdefault(r["setting"], {"n": 0, "successes": 0, "trials": {}})
         s["n"] += 1
         s["successes"] += int(ev["success"])

@@ -25,11 +25,11 @@ from __future__ import annotations
 import dataclasses
 import time
 from pathlib import Path
-from typing import Any, Mapping, Optional
+from typing import Any, Optional
 
 import numpy as np
 
-from ..config import grasp_spec_from_cfg, problem_from_cfg, scene_from_cfg
+from ..config import ProblemSpec
 from ..jsonio import write_json_atomic
 from ..objectives import find_release
 from ..sim.cache import cached_engine
@@ -94,26 +94,26 @@ def compare_to_truth(est: VideoEvaluation, traj, dt: float, sim_success: bool,
     return out
 
 
-def _evaluate(path: Path, condition, cfg: Mapping[str, Any], hw: HardwareConfig, radius_m: float) -> VideoEvaluation:
-    return evaluate_video(path, condition, hw.camera, hw.tracker, grasp_spec_from_cfg(cfg),
-                          float(cfg["success"]["max_direction_error_deg"]), radius_m)
+def _evaluate(path: Path, condition, spec: ProblemSpec, hw: HardwareConfig) -> VideoEvaluation:
+    return evaluate_video(path, condition, hw.camera, hw.tracker, spec.grasp_spec, spec.max_direction_error_deg,
+                          float(spec.scene.object.radius_m))
 
 
-def run_trial(cfg: Mapping[str, Any], hw: HardwareConfig, trial: Trial, export_dir: str, run_dir: str,
+def run_trial(spec: ProblemSpec, hw: HardwareConfig, trial: Trial, export_dir: str, run_dir: str, nthread: int,
               clip: bool = True) -> dict:
     """Run one trial on the twin (steps 1-5 of the module docstring); returns its JSON-friendly result.
 
-    The result's ``timing`` entry holds wall-clock seconds (not
-    deterministic; the stage keeps it apart from the metrics).
+    spec: the run's problem config (scene, cost, success tests, motors); nthread: MuJoCo threads per
+    rollout batch (``parallel.nthread``, no effect on the result). The result's ``timing`` entry holds
+    wall-clock seconds (not deterministic; the stage keeps it apart from the metrics).
     """
     from ..viz.video import render_states
 
     timing = {}
     t0 = time.perf_counter()
-    engine = cached_engine(scene_from_cfg(cfg), int(cfg["parallel"]["nthread"]))
-    problem = problem_from_cfg(cfg, engine, trial.condition)
+    engine = cached_engine(spec.scene, int(nthread))
+    problem = spec.problem(engine, trial.condition)
     stroke = float(engine.scene.design.stroke_mm)
-    radius = float(engine.scene.object.radius_m)
     out_dir = Path(run_dir) / trial.trial_id
     out_dir.mkdir(parents=True, exist_ok=True)
     meta = {"trial_id": trial.trial_id, "setting": trial.setting, "condition": trial.condition.to_dict(),
@@ -144,7 +144,7 @@ def run_trial(cfg: Mapping[str, Any], hw: HardwareConfig, trial: Trial, export_d
     timing["reverify_s"] = time.perf_counter() - t0
 
     t0 = time.perf_counter()
-    est = _evaluate(twin.video_path, trial.condition, cfg, hw, radius)
+    est = _evaluate(twin.video_path, trial.condition, spec, hw)
     write_json_atomic(out_dir / "evaluation.json", est.to_dict(tracks=True))
     truth = compare_to_truth(est, twin.traj, engine.timestep, sim["success_coarse"], sim["direction_error_deg"])
     timing["evaluate_s"] = time.perf_counter() - t0
@@ -164,7 +164,7 @@ def run_trial(cfg: Mapping[str, Any], hw: HardwareConfig, trial: Trial, export_d
         ev_c = verdict_c.evaluation
         path = render_states(engine, states_c[0], out_dir / "clip.mp4", hw.camera, obstacle=trial.condition.obstacle,
                              fps=hw.camera.fps)
-        est_c = _evaluate(path, trial.condition, cfg, hw, radius)
+        est_c = _evaluate(path, trial.condition, spec, hw)
         write_json_atomic(out_dir / "clip_evaluation.json", est_c.to_dict(tracks=True))
         dir_c = float(ev_c.direction_error_deg[0])
         # the filmed rollout is the one at the engine's timestep: the estimator is compared with its verdict there
@@ -176,7 +176,6 @@ def run_trial(cfg: Mapping[str, Any], hw: HardwareConfig, trial: Trial, export_d
     return result
 
 
-def evaluate_real_video(cfg: Mapping[str, Any], hw: HardwareConfig, condition, path: Path) -> dict:
+def evaluate_real_video(spec: ProblemSpec, hw: HardwareConfig, condition, path: Path) -> dict:
     """The video evaluation of a supplied real-run video of a trial (no ground truth)."""
-    scene = scene_from_cfg(cfg)
-    return _evaluate(Path(path), condition, cfg, hw, float(scene.object.radius_m)).to_dict()
+    return _evaluate(Path(path), condition, spec, hw).to_dict()

@@ -5,14 +5,7 @@ from __future__ import annotations
 import math
 from typing import Any, Mapping
 
-from ..config import (
-    bounds_from_cfg,
-    cmaes_from_cfg,
-    grasp_spec_from_cfg,
-    scene_from_cfg,
-    weights_from_cfg,
-    workspace_from_cfg,
-)
+from ..config import cmaes_from_cfg, problem_spec_from_cfg, workspace_from_cfg
 from ..errors import ConfigError
 from ..learn.config import START_KINDS
 from ..schema import validate_config
@@ -74,8 +67,8 @@ def check_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
         raise ConfigError(f"success.min_hold_fraction must lie in [0, 1], got {success['min_hold_fraction']}")
     if not success["max_direction_error_deg"] > 0:
         raise ConfigError(f"success.max_direction_error_deg must be positive, got {success['max_direction_error_deg']}")
-    scene = scene_from_cfg(cfg)  # each constructor names its bad value
-    weights_from_cfg(cfg), bounds_from_cfg(cfg), grasp_spec_from_cfg(cfg), cmaes_from_cfg(cfg)
+    scene = problem_spec_from_cfg(cfg).scene  # each constructor names its bad value
+    cmaes_from_cfg(cfg)
     ws = workspace_from_cfg(cfg)
     # the nearest point of the box must be within the robot's length of the base
     (x0, x1), (z0, z1) = ws.x_range_m, ws.z_range_m

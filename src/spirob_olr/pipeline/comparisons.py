@@ -25,7 +25,7 @@ from typing import TYPE_CHECKING, Any, Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from ..conditions import TaskCondition
-from ..config import bounds_from_cfg
+from ..config import ProblemSpec
 from ..learn.nearest import nearest_expert
 from .refine import refine_conditions, refine_seed
 
@@ -43,13 +43,13 @@ START_ABLATIONS = {"no_nn": "random", "mlp_start": "mlp", "nearest_start": "near
 """Ablations that change the start only: name -> the start kind (``random``, or a WarmStart kind)."""
 
 
-def run_baseline(cfg: Mapping[str, Any], setting: str, method: str, conditions: Sequence[TaskCondition],
-                 nn_starts: np.ndarray, experts: Sequence[dict], out_dir: Path,
+def run_baseline(cfg: Mapping[str, Any], spec: ProblemSpec, setting: str, method: str,
+                 conditions: Sequence[TaskCondition], nn_starts: np.ndarray, experts: Sequence[dict], out_dir: Path,
                  on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
     """Refine ``conditions`` of ``setting`` with baseline ``method`` (one of :data:`BASELINES`), resumable.
 
-    nn_starts: (n, 24) the NN predictions (the start of every method but
-    nearest_cmaes); experts: expert records of every setting (xi, p,
+    spec: the run's problem config (built by the caller from ``cfg``); nn_starts: (n, 24) the NN
+    predictions (the start of every method but nearest_cmaes); experts: expert records of every setting (xi, p,
     best_cost), the training data of the NN.
     """
     if method not in BASELINES:
@@ -68,39 +68,42 @@ def run_baseline(cfg: Mapping[str, Any], setting: str, method: str, conditions: 
             raise ValueError(f"ws_cmaes on {setting}: no expert of this setting among the {len(experts)} given")
         options = {"source_x": p_train[same].tolist(),
                    "source_costs": [float(r["best_cost"]) for r, s in zip(experts, same) if s]}
-    return refine_conditions(cfg, conditions, starts, out_dir, setting, on_record=on_record, method=refiner,
+    return refine_conditions(cfg, spec, conditions, starts, out_dir, setting, on_record=on_record, method=refiner,
                              method_options=options)
 
 
-def random_starts(cfg: Mapping[str, Any], setting: str, conditions: Sequence[TaskCondition]) -> np.ndarray:
-    """(n, 24) seeded uniform points of the search box (the no-NN ablation's starts), one per condition.
+def random_starts(cfg: Mapping[str, Any], spec: ProblemSpec, setting: str,
+                  conditions: Sequence[TaskCondition]) -> np.ndarray:
+    """(n, 24) seeded uniform points of the search box ``spec.bounds`` (the no-NN ablation's starts), one per
+    condition.
 
     Seeded by each condition's identity (its refinement seed), so a condition's start does not depend on
     which other conditions are run.
     """
-    bounds = bounds_from_cfg(cfg)
     seeds = [refine_seed(cfg, setting, c.condition_id) for c in conditions]
-    return np.stack([np.random.default_rng(s).uniform(bounds.lower, bounds.upper) for s in seeds])
+    return np.stack([np.random.default_rng(s).uniform(spec.bounds.lower, spec.bounds.upper) for s in seeds])
 
 
-def run_ablation(cfg: Mapping[str, Any], setting: str, name: str, conditions: Sequence[TaskCondition],
-                 nn_starts: np.ndarray, out_dir: Path, on_record: Optional[Callable[[dict], None]] = None,
+def run_ablation(cfg: Mapping[str, Any], spec: ProblemSpec, setting: str, name: str,
+                 conditions: Sequence[TaskCondition], nn_starts: np.ndarray, out_dir: Path,
+                 on_record: Optional[Callable[[dict], None]] = None,
                  warm_start: Optional[WarmStart] = None) -> list[dict]:
     """CMA-ES on ``conditions`` under ablation ``name`` (one of :data:`ABLATIONS`), resumable.
 
-    nn_starts: (n, 24) the start of the cost ablations (``profile.ablations.cost_start``) of the conditions;
+    spec: the run's problem config (built by the caller from ``cfg``; the ablation's weights replace
+    its own); nn_starts: (n, 24) the start of the cost ablations (``profile.ablations.cost_start``) of the conditions;
     warm_start: the trained warm start, needed by the start ablations other than ``no_nn``.
     """
     if name not in ABLATIONS:
         raise ValueError(f"unknown ablation {name!r}; known: {list(ABLATIONS)}")
     kind = START_ABLATIONS.get(name)
     if kind == "random":
-        starts = random_starts(cfg, setting, conditions)
+        starts = random_starts(cfg, spec, setting, conditions)
     elif kind is not None:
         if warm_start is None:
             raise ValueError(f"ablation {name!r} starts from the {kind!r} warm start: pass warm_start")
         starts = warm_start.propose(conditions, kind)
     else:
         starts = nn_starts
-    return refine_conditions(cfg, conditions, starts, out_dir, setting, cost_overrides=ABLATIONS[name],
+    return refine_conditions(cfg, spec, conditions, starts, out_dir, setting, cost_overrides=ABLATIONS[name],
                              on_record=on_record)

@@ -8,22 +8,25 @@ from typing import Any, Callable, Mapping, Optional, Sequence, Union
 import numpy as np
 
 from ..conditions import TaskCondition, read_conditions
-from .jobs import identity_seed, refine_job, result_config
+from ..config import ProblemSpec
+from .jobs import identity_seed, refine_job
 from .parallel import read_records, run_conditions
 from .settings import task_profile
 
 __all__ = ["generate_experts", "expert_dataset", "read_expert_records", "summarize"]
 
 
-def generate_experts(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition], out_dir: Path, setting: str,
-                     on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
+def generate_experts(cfg: Mapping[str, Any], spec: ProblemSpec, conditions: Sequence[TaskCondition], out_dir: Path,
+                     setting: str, on_record: Optional[Callable[[dict], None]] = None) -> list[dict]:
     """Run (or resume) CMA-ES from the neutral start on every condition of ``setting``; one JSON each in ``out_dir``.
 
-    The budget is the setting's task profile ``expert_budget``; each
-    condition's seed comes from its identity (:func:`~spirob_olr.pipeline.jobs.identity_seed`).
+    ``spec`` is the run's problem config (:func:`~spirob_olr.config.problem_spec_from_cfg` of ``cfg``, built
+    by the caller); ``cfg`` gives the profile, seed and parallel settings. The budget is the setting's task
+    profile ``expert_budget``; each condition's seed comes from its identity
+    (:func:`~spirob_olr.pipeline.jobs.identity_seed`).
     """
-    stop, relevant = cfg["profile"]["expert_stop_on_success"], result_config(cfg)
-    items = [(c.condition_id, {"cfg": relevant, "condition": c.to_dict(),
+    stop = cfg["profile"]["expert_stop_on_success"]
+    items = [(c.condition_id, {"spec": spec, "condition": c.to_dict(),
                                "budget": task_profile(cfg, setting)["expert_budget"],
                                "seed": identity_seed(cfg["seed"], f"experts/{setting}", c.condition_id),
                                "stop_on_success": stop})

@@ -12,7 +12,7 @@ from pathlib import Path
 from typing import Any, Mapping, Sequence
 
 from ..conditions import ReachMap, TaskCondition
-from ..config import problem_from_cfg, scene_from_cfg
+from ..config import ProblemSpec
 from ..sim.engine import RolloutEngine
 from ..viz import (
     anytime_table,
@@ -36,12 +36,14 @@ def anytime_rows(records_by_method: Mapping[str, Sequence[Mapping]]) -> list[dic
             for row in anytime_table(records)]
 
 
-def report_figures(cfg: Mapping[str, Any], records: Mapping[str, Mapping[str, Sequence[Mapping]]],
+def report_figures(cfg: Mapping[str, Any], spec: ProblemSpec, records: Mapping[str, Mapping[str, Sequence[Mapping]]],
                    train: Mapping[str, Sequence[TaskCondition]], reach: ReachMap,
                    history: Mapping[str, Sequence[float]], out_dir: Path,
                    anytime: Mapping[str, Mapping[str, Sequence[Mapping]]]) -> dict[str, Path]:
     """Write the report's figures into ``out_dir``; returns {figure name: path}.
 
+    spec: the run's problem config (the replays' scene, cost and success tests); cfg: the settings and
+    ``parallel.nthread``.
     records: setting -> method -> refinement records (the "cmaes" method
     gives the workspace maps and sequences); train: setting -> training
     conditions; history: the warm-start TrainResult.history; anytime:
@@ -49,11 +51,11 @@ def report_figures(cfg: Mapping[str, Any], records: Mapping[str, Mapping[str, Se
     the same conditions).
     """
     out_dir = Path(out_dir)
-    scene = scene_from_cfg(cfg)
+    scene = spec.scene
     engine = RolloutEngine(scene, nthread=int(cfg["parallel"]["nthread"]))
 
     def factory(condition: TaskCondition):
-        return problem_from_cfg(cfg, engine, condition)
+        return spec.problem(engine, condition)
 
     paths: dict[str, Path] = {}
     replays = []

@@ -15,31 +15,11 @@ import numpy as np
 
 from ..actuation import neutral_p
 from ..conditions import TaskCondition
-from ..config import problem_from_cfg, scene_from_cfg
+from ..config import ProblemSpec
 from ..optim.registry import refine, refiner_spec
 from ..sim.cache import cached_engine
 
-__all__ = ["refine_job", "condition_seed", "identity_seed", "result_config", "RESULT_SECTIONS"]
-
-RESULT_SECTIONS = ("robot", "object", "sim", "objective", "success", "actuation", "optimizer", "refiners",
-                   "horizon_s")
-"""Config sections that determine a per-condition result, given the job's own inputs (condition, budget,
-seed, start, method, cost overrides). Everything else is either such an input already (``seed``, the
-``profile`` budgets, ``settings.<name>`` inside the condition, ``model`` through the start) or cannot change
-a result: ``parallel`` (MuJoCo rollouts are thread-count independent), ``tracking``, ``hardware``, ``profile``
-counts and the baseline / ablation lists."""
-
-OPTIONAL_RESULT_SECTIONS = ("obstacle",)
-"""Sections :func:`spirob_olr.config.scene_from_cfg` reads when present."""
-
-
-def result_config(cfg: Mapping[str, Any]) -> dict:
-    """The result-relevant sections of ``cfg`` (:data:`RESULT_SECTIONS`, plus ``obstacle`` when set).
-
-    The jobs get this, not the whole config, so that a record's fingerprint (which hashes the job's
-    arguments) changes only when a result can.
-    """
-    return {k: cfg[k] for k in RESULT_SECTIONS + OPTIONAL_RESULT_SECTIONS if k in cfg}
+__all__ = ["refine_job", "condition_seed", "identity_seed"]
 
 
 def condition_seed(base_seed: int, set_index: int, index: int) -> int:
@@ -57,38 +37,34 @@ def identity_seed(base_seed: int, stream: str, condition_id: str) -> int:
     return int.from_bytes(hashlib.sha256(blob).digest()[:4], "big") >> 1
 
 
-def refine_job(cfg: Mapping[str, Any], condition: dict, budget: int, seed: int, stop_on_success: bool,
+def refine_job(spec: ProblemSpec, condition: dict, budget: int, seed: int, stop_on_success: bool,
                x0: Optional[Sequence[float]] = None, cost_overrides: Optional[Mapping[str, Any]] = None,
-               method: str = "cmaes", method_options: Optional[Mapping[str, Any]] = None,
-               nthread: Optional[int] = None) -> dict:
+               method: str = "cmaes", method_options: Optional[Mapping[str, Any]] = None, *,
+               nthread: int) -> dict:
     """One refiner (default CMA-ES) on one condition from ``x0``; returns its record.
 
-    ``x0`` defaults to the neutral start. ``method`` names a refiner of
-    ``cfg["refiners"]`` (conf/refiner); every method gets the same start,
-    budget and initial scale (``optimizer.sigma0``) and, where it batches, the
-    same population size (its spec interpolates ``optimizer.popsize``);
-    ``method_options`` are run-time options (e.g. WS-CMA-ES's source solutions). ``cost_overrides`` replace
-    objective weights (the ablations). ``cfg`` needs the :data:`RESULT_SECTIONS`
-    (see :func:`result_config`); ``nthread`` (MuJoCo threads per rollout batch,
-    no effect on the result) defaults to ``cfg["parallel"]["nthread"]``, else 1. The record
-    holds the condition, the kept p (first success when stopping there,
-    else the best found) and the best p, the start
-    point's outcome (for a warm start: the NN prediction executed directly),
-    evaluations, evaluations to first success and wall time.
+    ``spec`` is the run's typed problem config (:func:`spirob_olr.config.problem_spec_from_cfg`, built once
+    by the caller); the job parses no config. ``x0`` ((24,) raw p) defaults to the neutral start. ``method``
+    names a refiner of ``spec.refiners`` (conf/refiner); every method gets the same start, budget (rollouts)
+    and initial scale (``spec.sigma0``) and, where it batches, the same population size (its spec
+    interpolates ``optimizer.popsize``); ``method_options`` are run-time options (e.g. WS-CMA-ES's source
+    solutions). ``cost_overrides`` replace objective weights (the ablations). ``nthread`` (MuJoCo threads
+    per rollout batch, ``parallel.nthread``) has no effect on the result. The record holds the condition,
+    the kept p (first success when stopping there, else the best found) and the best p, the start point's
+    outcome (for a warm start: the NN prediction executed directly), evaluations, evaluations to first
+    success and wall time (s).
     """
     if cost_overrides:
-        cfg = {**cfg, "objective": {**cfg["objective"], **cost_overrides}}
+        spec = spec.with_weights(cost_overrides)
     cond = TaskCondition.from_dict(condition)
-    if nthread is None:
-        nthread = cfg.get("parallel", {}).get("nthread", 1)
-    engine = cached_engine(scene_from_cfg(cfg), int(nthread))
-    problem = problem_from_cfg(cfg, engine, cond)
+    engine = cached_engine(spec.scene, int(nthread))
+    problem = spec.problem(engine, cond)
     start = time.perf_counter()
     x_start = neutral_p() if x0 is None else np.asarray(x0, dtype=float)
     # stopping at the first success keeps that candidate; a full-budget run keeps the best found
     # (the paper's p^CMA) and judges only it
-    res = refine(refiner_spec(cfg["refiners"], method), problem, x_start, int(budget), int(seed),
-                 float(cfg["optimizer"]["sigma0"]), stop_on_success, judge_every=stop_on_success,
+    res = refine(refiner_spec(spec.refiners, method), problem, x_start, int(budget), int(seed),
+                 spec.sigma0, stop_on_success, judge_every=stop_on_success,
                  desc=cond.condition_id if method == "cmaes" else f"{method} {cond.condition_id}", name=method,
                  **dict(method_options or {}))
     wall = time.perf_counter() - start

@@ -3,9 +3,9 @@
 A killed stage loses nothing: every condition's record is written atomically
 as soon as it finishes, and a rerun skips the conditions whose file exists
 with the same fingerprint. The fingerprint hashes the job's keyword arguments
-(the caller passes only result-relevant values there: the result config
-sections, the condition, budget, seed, start, method and its options, cost
-overrides) and the package's result-relevant source code, so a record from
+(the caller passes only result-relevant values there: the typed problem
+config :class:`~spirob_olr.config.ProblemSpec`, the condition, budget, seed,
+start, method and its options, cost overrides) and the package's result-relevant source code, so a record from
 another configuration or another version of the code is recomputed, never
 reused, while settings that cannot change a result (``job_options``: e.g.
 thread counts) never invalidate one.
@@ -25,6 +25,7 @@ arrives.
 from __future__ import annotations
 
 import contextlib
+import dataclasses
 import functools
 import hashlib
 import json
@@ -33,6 +34,7 @@ import os
 from pathlib import Path
 from typing import Any, Callable, Iterator, Mapping, Optional, Sequence
 
+import numpy as np
 from joblib import Parallel, delayed, parallel_config
 from tqdm.auto import tqdm
 
@@ -47,9 +49,25 @@ __all__ = ["fingerprint", "jsonable", "run_conditions", "write_json_atomic", "re
 log = logging.getLogger(__name__)
 
 
+def _canonical(value: Any) -> Any:
+    """A JSON-able stand-in for a value :mod:`json` cannot encode: a dataclass (e.g. the jobs'
+    :class:`~spirob_olr.config.ProblemSpec`) as its type name and fields, a numpy array as a list, a numpy
+    scalar as a Python number; anything else is an error, never its (address-bearing) repr."""
+    if dataclasses.is_dataclass(value) and not isinstance(value, type):
+        return {"__dataclass__": type(value).__qualname__,
+                **{f.name: getattr(value, f.name) for f in dataclasses.fields(value)}}
+    if isinstance(value, np.ndarray):
+        return value.tolist()
+    if isinstance(value, np.generic):
+        return value.item()
+    if isinstance(value, Path):
+        return str(value)
+    raise TypeError(f"cannot fingerprint a {type(value).__name__}: pass plain values, dataclasses or arrays")
+
+
 def fingerprint(*parts: Any) -> str:
-    """Stable short hash of JSON-serializable parts."""
-    blob = json.dumps(parts, sort_keys=True, default=str).encode()
+    """Stable short hash of parts: JSON values, dataclasses (field by field) and numpy arrays, at any depth."""
+    blob = json.dumps(parts, sort_keys=True, default=_canonical).encode()
     return hashlib.sha256(blob).hexdigest()[:16]
 
 

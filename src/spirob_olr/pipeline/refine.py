@@ -11,20 +11,23 @@ from typing import Any, Callable, Mapping, Optional, Sequence
 import numpy as np
 
 from ..conditions import TaskCondition
-from .jobs import identity_seed, refine_job, result_config
+from ..config import ProblemSpec
+from .jobs import identity_seed, refine_job
 from .parallel import run_conditions
 from .settings import task_profile
 
 __all__ = ["refine_conditions", "refine_seed", "refine_summary", "timing_summary"]
 
 
-def refine_conditions(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition], starts: np.ndarray,
-                      out_dir: Path, setting: str, stop_on_success: bool = True,
+def refine_conditions(cfg: Mapping[str, Any], spec: ProblemSpec, conditions: Sequence[TaskCondition],
+                      starts: np.ndarray, out_dir: Path, setting: str, stop_on_success: bool = True,
                       cost_overrides: Optional[Mapping[str, Any]] = None,
                       on_record: Optional[Callable[[dict], None]] = None, method: str = "cmaes",
                       method_options: Optional[Mapping[str, Any]] = None) -> list[dict]:
     """Refine every condition of ``setting`` from its start ``starts[i]`` ((n, 24) raw p; the warm start).
 
+    ``spec`` is the run's problem config (:func:`~spirob_olr.config.problem_spec_from_cfg` of ``cfg``, built
+    by the caller); ``cfg`` gives the profile, seed and parallel settings.
     Resumable (one JSON per condition in ``out_dir``); the budget is the
     setting's task profile ``refine_budget``. The start is evaluation 1 of
     each run, so a record's ``start_success`` is the warm start executed
@@ -35,8 +38,8 @@ def refine_conditions(cfg: Mapping[str, Any], conditions: Sequence[TaskCondition
     identity (:func:`~spirob_olr.pipeline.jobs.identity_seed`), so refining
     one condition alone, a subset or the set in pieces gives the same records.
     """
-    budget, relevant = task_profile(cfg, setting)["refine_budget"], result_config(cfg)
-    items = [(c.condition_id, {"cfg": relevant, "condition": c.to_dict(), "budget": budget,
+    budget = task_profile(cfg, setting)["refine_budget"]
+    items = [(c.condition_id, {"spec": spec, "condition": c.to_dict(), "budget": budget,
                                "seed": refine_seed(cfg, setting, c.condition_id),
                                "stop_on_success": stop_on_success, "x0": np.asarray(starts[i], dtype=float).tolist(),
                                "cost_overrides": dict(cost_overrides or {}),

@@ -4,7 +4,7 @@ Records store the kept ``p`` but not its trajectory or release velocity; these
 helpers roll ``p`` out again through a :class:`~spirob_olr.problem.Problem`
 built by the caller, so the plotting functions stay pure (arrays in, Figure out).
 A ``problem_factory`` maps a TaskCondition to its Problem, e.g.
-``lambda c: problem_from_cfg(cfg, engine, c)`` with the pipeline's config and
+``lambda c: spec.problem(engine, c)`` with the pipeline's ProblemSpec and
 one shared RolloutEngine.
 """
 
