@@ -263,6 +263,7 @@ stages:
     cmd: python stages/hardware_run.py
     deps:
       - stages/hardware_run.py
+      - stages/hardware_obstacles.py
       - stages/common.py
       - src/spirob_olr/pipeline/provenance.py
       - results/refine_eval   # reads <setting>/cmaes; a setting the profile does not run is skipped
@@ -286,7 +287,9 @@ stages:
              profile.settings]
     outs:
       - data/hardware/export: {cache: false}
-      - results/hardware: {cache: false}
+      # persist: the obstacle re-refinements' records (obstacle/<condition_id>.json) survive a stopped run and
+      # are reused; the stage deletes the trial folders and its JSON files itself before it starts
+      - results/hardware: {persist: true, cache: false}
       - reports/hardware.md: {cache: false}
     metrics:
       - metrics/hardware.json: {cache: false}

@@ -2,13 +2,17 @@
 
 Reads the refined records ``results/refine_eval/<setting>/cmaes/*.json``
 (condition-id order; a missing setting is skipped with a message), exports
-the first N per setting to 100 Hz rate-limited files, runs them on the
+the first N per setting to 100 Hz rate-limited files (the obstacle grasps
+re-refined first, checkpointed in ``results/hardware/obstacle/<condition_id>.json``:
+``stages/hardware_obstacles.py``), runs them on the
 twin, evaluates the videos, and writes ``reports/hardware.md``, every figure in
 ``results/hardware/metrics.json`` (deterministic) and ``timing.json``, and their headline in
 ``metrics/hardware.json`` and ``metrics/timing/hardware.json``.
 ``--records DIR`` reads the records from ``DIR/<setting>/cmaes`` instead;
 ``--out DIR`` writes everything under DIR instead of the repository (and
-logs no MLflow run): a trial run outside the pipeline.
+logs no MLflow run): a trial run outside the pipeline. ``results/hardware``
+persists between runs for its obstacle records; the stage deletes the rest of it
+(trial folders, JSON files) before it starts.
 """
 
 import argparse
@@ -17,12 +21,10 @@ import time
 from pathlib import Path
 
 from common import ROOT, load_params, log_metrics, metric_files, stage_run, write_json
-from spirob_olr.config import ProblemSpec, problem_spec_from_cfg
+from hardware_obstacles import clear_run_dir, hardware_trials
+from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.hardware.pipeline import hardware_summary, run_hardware_protocol
 from spirob_olr.hardware.report import hardware_report
-from spirob_olr.hardware.spec import hardware_from_cfg
-from spirob_olr.hardware.trials import HARDWARE_SEED_SALT, apply_rerefinement, place_obstacles, select_trials
-from spirob_olr.pipeline.jobs import condition_seed, refine_job
 from spirob_olr.pipeline.parallel import read_record
 from spirob_olr.pipeline.provenance import provenance_header, stamp
 
@@ -43,19 +45,6 @@ def read_setting_records(records_root: Path, settings) -> tuple[dict, dict]:
     return records, skipped
 
 
-def hardware_trials(cfg, spec: ProblemSpec, records: dict) -> list:
-    """The first N records of each setting as trials; the obstacle grasps re-refined with the obstacle in place
-    (CMA-ES from the record's p, ``hardware.obstacle.budget`` rollouts, stopping at the first success)."""
-    hw, scene = hardware_from_cfg(cfg), spec.scene
-    trials = select_trials(records, hw.trials)
-    for trial, condition in place_obstacles(trials, hw.obstacle, scene.design.units(), float(scene.object.radius_m)):
-        seed = condition_seed(int(cfg["seed"]), HARDWARE_SEED_SALT, trial.index)
-        record = refine_job(spec, condition.to_dict(), int(hw.obstacle.budget), seed, True, x0=trial.p.tolist(),
-                            nthread=int(cfg["parallel"]["nthread"]))
-        apply_rerefinement(trial, condition, record, seed, print)
-    return trials
-
-
 def main() -> None:
     parser = argparse.ArgumentParser(description=__doc__)
     parser.add_argument("--records", type=Path, default=ROOT / "results" / "refine_eval")
@@ -69,14 +58,16 @@ def main() -> None:
     start = time.perf_counter()
     tracked = out == ROOT
     outputs = [ROOT / "reports" / "hardware.md", *metric_files("hardware")]
+    run_dir = out / "results" / "hardware"
     with stage_run(cfg, "hardware_run", outputs=outputs) if tracked else contextlib.nullcontext():
-        metrics, results, timing = run_hardware_protocol(
-            cfg, spec, hardware_trials(cfg, spec, records), out / "data" / "hardware" / "export",
-            out / "results" / "hardware", skipped)
+        clear_run_dir(run_dir)  # the output persists (the obstacle records): no earlier trial may survive
+        trials = hardware_trials(cfg, spec, records, run_dir)
+        metrics, results, timing = run_hardware_protocol(cfg, spec, trials, out / "data" / "hardware" / "export",
+                                                         run_dir, skipped)
         total_s = time.perf_counter() - start
         # every figure beside the trials; `dvc metrics show` lists the headline only (one column each)
-        write_json(out / "results" / "hardware" / "metrics.json", metrics)
-        write_json(out / "results" / "hardware" / "timing.json", {"total_wall_time_s": total_s, "trials": timing})
+        write_json(run_dir / "metrics.json", metrics)
+        write_json(run_dir / "timing.json", {"total_wall_time_s": total_s, "trials": timing})
         headline = {k: metrics[k] for k in ("backend", "n_trials", "sim_successes", "video_successes")}
         headline["max_rescale_factor"] = (metrics.get("rescale_factor") or {}).get("max")
         write_json(out / "metrics" / "hardware.json", headline)

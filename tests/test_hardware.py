@@ -226,6 +226,65 @@ def test_the_obstacle_sits_beside_the_target_clear_of_robot_and_object():
         assert not overlaps_rest_pose(units, obs.x_m, obs.z_m, obs.radius_m)
 
 
+def _stage_module(name: str):
+    """A module of ``stages/`` (one that arms no clean stop: not ``common`` or a stage script)."""
+    import importlib
+    import sys
+
+    stages = str(Path(__file__).resolve().parents[1] / "stages")
+    if stages not in sys.path:
+        sys.path.insert(0, stages)
+    return importlib.import_module(name)
+
+
+def test_the_obstacle_rerefinements_are_checkpointed_and_reused(tmp_path, monkeypatch):
+    """Real CMA-ES (2 rollouts): the first run writes one record per obstacle trial under run_dir/obstacle, a
+    second run refines nothing and gives the trials the same obstacle outcome."""
+    from spirob_olr.cli import load_config
+    from spirob_olr.config import problem_spec_from_cfg
+    from spirob_olr.pipeline.checks import check_config
+    from spirob_olr.pipeline.jobs import refine_job
+
+    obstacles = _stage_module("hardware_obstacles")
+    root = Path(__file__).resolve().parents[1]
+    cfg = check_config(load_config(["profile=smoke", "hardware.trials.n_grasp=3", "hardware.obstacle.fraction=0.34",
+                                    "hardware.obstacle.budget=2", "parallel.n_jobs=1"], str(root / "conf")))
+    spec = problem_spec_from_cfg(cfg)
+    records = {"grasp": [{"condition": TaskCondition.grasp(x, z).to_dict(), "p": [0.5] * 24, "success": True}
+                         for x, z in [(-0.04, 0.40), (0.1, 0.3), (-0.12, 0.15)]]}
+    calls = []
+
+    def counting_job(**kwargs):
+        calls.append(kwargs["condition"])
+        return refine_job(**kwargs)
+
+    monkeypatch.setattr(obstacles, "refine_job", counting_job)
+    first = obstacles.hardware_trials(cfg, spec, records, tmp_path)
+    placed = [t for t in first if t.obstacle and t.obstacle["placed"]]
+    assert len(calls) == 1 and [t.trial_id for t in placed] == ["grasp_02_obst"]
+    saved = sorted(p.name for p in (tmp_path / obstacles.OBSTACLE_DIR).iterdir())
+    assert saved == [f"{placed[0].condition.condition_id}.json"]
+    assert placed[0].obstacle["evaluations"] <= 2
+
+    again = obstacles.hardware_trials(cfg, spec, records, tmp_path)
+    assert len(calls) == 1  # reused, not refined again
+    assert [(t.trial_id, t.obstacle, t.p.tolist()) for t in again] == [(t.trial_id, t.obstacle, t.p.tolist())
+                                                                        for t in first]
+
+
+def test_the_hardware_run_dir_is_cleared_but_its_obstacle_records(tmp_path):
+    obstacles = _stage_module("hardware_obstacles")
+    (tmp_path / "grasp_00").mkdir()
+    (tmp_path / "grasp_00" / "video.mp4").write_bytes(b"old")
+    (tmp_path / "trials.json").write_text("[]")
+    (tmp_path / obstacles.OBSTACLE_DIR).mkdir()
+    (tmp_path / obstacles.OBSTACLE_DIR / "grasp_x_obst.json").write_text("{}")
+    obstacles.clear_run_dir(tmp_path)
+    assert [p.name for p in tmp_path.iterdir()] == [obstacles.OBSTACLE_DIR]
+    assert (tmp_path / obstacles.OBSTACLE_DIR / "grasp_x_obst.json").is_file()
+    obstacles.clear_run_dir(tmp_path / "missing")  # nothing there yet: nothing to do
+
+
 # ---------------------------------------------------------------- driver safety layer and runner
 
 class RecordingDriver(MotorDriver):
