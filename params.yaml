@@ -220,6 +220,8 @@ hardware:
     radius_m: 0.015
     clearance_m: 0.05
     budget: 200
+  video:
+    keep_per_setting: 2
   export:
     rate_hz: 100.0
     max_rate_mm_s: 80.0

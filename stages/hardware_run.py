@@ -17,6 +17,7 @@ persists between runs for its obstacle records; the stage deletes the rest of it
 
 import argparse
 import contextlib
+import os
 import time
 from pathlib import Path
 
@@ -74,7 +75,8 @@ def main() -> None:
         write_json(out / "metrics" / "timing" / "hardware.json", {"total_wall_time_s": total_s})
         (out / "reports").mkdir(parents=True, exist_ok=True)
         (out / "reports" / "hardware.md").write_text(stamp(
-            hardware_report(metrics, results, hardware_summary(cfg), metrics.get("real")),
+            hardware_report(metrics, results, hardware_summary(cfg), os.path.relpath(run_dir, out / "reports"),
+                            metrics.get("real")),
             provenance_header(ROOT, cfg, "hardware_run")))
         if tracked:
             log_metrics({"sim_successes": metrics["sim_successes"], "video_successes": metrics["video_successes"],

@@ -19,6 +19,7 @@ from spirob_olr.hardware.spec import (
     ObstaclePlan,
     TrackerSpec,
     TrialPlan,
+    VideoPlan,
 )
 from spirob_olr.learn.config import WarmStartConfig
 from spirob_olr.objectives import ObjectiveWeights
@@ -42,6 +43,7 @@ MIRRORS = {
     Workspace: "workspace",
     TrialPlan: "hardware.trials",
     ObstaclePlan: "hardware.obstacle",
+    VideoPlan: "hardware.video",
     ExportSpec: "hardware.export",
     CameraSpec: "hardware.camera",
     TrackerSpec: "hardware.tracker",

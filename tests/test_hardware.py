@@ -285,6 +285,46 @@ def test_the_hardware_run_dir_is_cleared_but_its_obstacle_records(tmp_path):
     obstacles.clear_run_dir(tmp_path / "missing")  # nothing there yet: nothing to do
 
 
+def test_videos_beyond_keep_per_setting_are_evaluated_then_deleted_and_the_report_links_the_rest(tmp_path):
+    """The same trial twice (index 0 keeps its videos, index 1 does not, keep_per_setting=1): the same
+    evaluation, only the first's videos on disk, and the report links only those."""
+    from spirob_olr.actuation import neutral_p
+    from spirob_olr.cli import load_config
+    from spirob_olr.config import problem_spec_from_cfg
+    from spirob_olr.hardware.pipeline import hardware_summary, run_hardware_protocol
+    from spirob_olr.hardware.report import hardware_report
+    from spirob_olr.hardware.trials import Trial
+    from spirob_olr.pipeline.checks import check_config
+
+    root = Path(__file__).resolve().parents[1]
+    cfg = check_config(load_config(["profile=smoke", "hardware.video.keep_per_setting=1", "hardware.n_jobs=1"],
+                                   str(root / "conf")))
+    cond = TaskCondition.grasp(-0.04, 0.40)
+    trials = [Trial(f"grasp_{i:02d}", "grasp", i, cond, neutral_p()) for i in range(2)]
+    run_dir = tmp_path / "results" / "hardware"
+    metrics, results, _ = run_hardware_protocol(cfg, problem_spec_from_cfg(cfg), trials, tmp_path / "export",
+                                                run_dir, progress=lambda line: None)
+    kept, dropped = run_dir / "grasp_00", run_dir / "grasp_01"
+    assert {p.name for p in kept.glob("*.mp4")} == {"video.mp4", "clip.mp4"}
+    assert not list(dropped.glob("*.mp4"))
+    assert {p.name for p in dropped.iterdir()} == {"log.json", "evaluation.json", "clip_evaluation.json"}
+    assert (kept / "evaluation.json").read_text() == (dropped / "evaluation.json").read_text()
+    assert (kept / "clip_evaluation.json").read_text() == (dropped / "clip_evaluation.json").read_text()
+    assert (results[0]["execution"]["video"], results[0]["clip"]["file"]) == ("grasp_00/video.mp4", "grasp_00/clip.mp4")
+    assert results[1]["execution"]["video"] is None and results[1]["clip"]["file"] is None
+
+    def evaluated(r):  # the verdicts, estimates and their comparison with the twin; not the file names
+        return [r["video"], r["truth"], r["sim"], r["sim_unlimited_rate"], {**r["clip"], "file": None}]
+
+    assert evaluated(results[0]) == evaluated(results[1])  # nothing but the files depends on the key
+    report = hardware_report(metrics, results, hardware_summary(cfg), "../results/hardware")
+    assert "[execution](../results/hardware/grasp_00/video.mp4)" in report
+    assert "[clip](../results/hardware/grasp_00/clip.mp4)" in report
+    assert "grasp_01/video.mp4" not in report and "grasp_01/clip.mp4" not in report
+    with pytest.raises(DesignError, match="hardware.video.keep_per_setting"):
+        hardware_from_cfg({"hardware": {**cfg["hardware"], "video": {"keep_per_setting": -1}}})
+
+
 # ---------------------------------------------------------------- driver safety layer and runner
 
 class RecordingDriver(MotorDriver):

@@ -84,7 +84,8 @@ EXTRA_KEYS = {
     "robot": (), "object": (), "sim": (), "objective": (), "model": (), "workspace": (),
     "success": ("max_direction_error_deg", "min_hold_fraction", "verify_timestep_divisor", "verify_worst_cost"),
     "optimizer": ("name", "budget", "stop_on_success"),
-    "hardware": (), "hardware.trials": (), "hardware.obstacle": (), "hardware.export": (), "hardware.camera": (),
+    "hardware": (), "hardware.trials": (), "hardware.obstacle": (), "hardware.video": (), "hardware.export": (),
+    "hardware.camera": (),
     "hardware.tracker": (), "hardware.dynamixel": (),
 }
 

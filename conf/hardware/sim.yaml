@@ -17,6 +17,8 @@ obstacle:             # grasps with a stationary cylinder beside the target, re-
   radius_m: 0.015
   clearance_m: 0.05   # free gap between the surfaces (at 0.02 m re-refinement rarely found a grasp)
   budget: 200         # CMA-ES rollouts from the record's p (1 when the p already succeeds)
+video:                # which trial videos stay on disk; every one is rendered and evaluated all the same
+  keep_per_setting: 2 # the first N trials of each setting keep video.mp4 and clip.mp4, the others' are deleted
 export:
   rate_hz: 100.0          # the paper's command rate
   max_rate_mm_s: 80.0     # the paper's tendon displacement rate limit

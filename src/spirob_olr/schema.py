@@ -242,6 +242,13 @@ class HardwareObstacleSchema:
 
 
 @dataclass
+class HardwareVideoSchema:
+    """:class:`spirob_olr.hardware.spec.VideoPlan`."""
+
+    keep_per_setting: int = MISSING
+
+
+@dataclass
 class HardwareExportSchema:
     """:class:`spirob_olr.hardware.spec.ExportSpec`."""
 
@@ -314,6 +321,7 @@ class HardwareSchema:
     real_video_dir: Optional[str] = MISSING
     trials: HardwareTrialsSchema = field(default_factory=HardwareTrialsSchema)
     obstacle: HardwareObstacleSchema = field(default_factory=HardwareObstacleSchema)
+    video: HardwareVideoSchema = field(default_factory=HardwareVideoSchema)
     export: HardwareExportSchema = field(default_factory=HardwareExportSchema)
     camera: HardwareCameraSchema = field(default_factory=HardwareCameraSchema)
     tracker: HardwareTrackerSchema = field(default_factory=HardwareTrackerSchema)

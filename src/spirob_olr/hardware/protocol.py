@@ -17,7 +17,10 @@ joblib). For a trial it
    the rescaled executions no longer have test the velocity estimate.
 
 Outputs go to ``export_dir/<trial_id>.csv`` and ``run_dir/<trial_id>/``
-(video.mp4, log.json, evaluation.json, clip.mp4, clip_evaluation.json).
+(video.mp4, log.json, evaluation.json, clip.mp4, clip_evaluation.json). The two
+videos stay only for the first ``hardware.video.keep_per_setting`` trials of each
+setting (:class:`~.spec.VideoPlan`); the others' are deleted once evaluated, and
+the result names a video file only where it stays.
 """
 
 from __future__ import annotations
@@ -99,6 +102,15 @@ def _evaluate(path: Path, condition, spec: ProblemSpec, hw: HardwareConfig) -> V
                           float(spec.scene.object.radius_m))
 
 
+def _kept_video(path: Path, keep: bool, trial_id: str) -> Optional[str]:
+    """``<trial_id>/<file name>`` of an evaluated video that stays; one that does not is deleted (None)."""
+    path = Path(path)
+    if keep:
+        return f"{trial_id}/{path.name}"
+    path.unlink(missing_ok=True)
+    return None
+
+
 def run_trial(spec: ProblemSpec, hw: HardwareConfig, trial: Trial, export_dir: str, run_dir: str, nthread: int,
               clip: bool = True) -> dict:
     """Run one trial on the twin (steps 1-5 of the module docstring); returns its JSON-friendly result.
@@ -147,13 +159,15 @@ def run_trial(spec: ProblemSpec, hw: HardwareConfig, trial: Trial, export_dir: s
     est = _evaluate(twin.video_path, trial.condition, spec, hw)
     write_json_atomic(out_dir / "evaluation.json", est.to_dict(tracks=True))
     truth = compare_to_truth(est, twin.traj, engine.timestep, sim["success_coarse"], sim["direction_error_deg"])
+    keep = hw.video.keeps(trial.index)
+    video = _kept_video(twin.video_path, keep, trial.trial_id)
     timing["evaluate_s"] = time.perf_counter() - t0
 
     result = {"trial_id": trial.trial_id, "setting": trial.setting, "condition": trial.condition.to_dict(),
               "condition_id": trial.condition.condition_id, "task": "throw" if trial.condition.is_throw else "grasp",
               "source": trial.source, "obstacle": trial.obstacle, "export": entry,
               "execution": {"backend": log.backend, "completed": log.completed, "n_commands": len(log.sent_mm),
-                            "n_limited": log.n_limited, "video": f"{trial.trial_id}/video.mp4",
+                            "n_limited": log.n_limited, "video": video,
                             "log": f"{trial.trial_id}/log.json", "fps": est.fps},
               "sim": sim, "sim_unlimited_rate": sim_unlimited, "video": est.to_dict(), "truth": truth}
     if clip:
@@ -169,6 +183,7 @@ def run_trial(spec: ProblemSpec, hw: HardwareConfig, trial: Trial, export_dir: s
         dir_c = float(ev_c.direction_error_deg[0])
         # the filmed rollout is the one at the engine's timestep: the estimator is compared with its verdict there
         result["clip"] = {"sim_success": verdict_c.success, "video": est_c.to_dict(),
+                          "file": _kept_video(path, keep, trial.trial_id),
                           "truth": compare_to_truth(est_c, traj_c, engine.timestep, verdict_c.success_at_timestep,
                                                     dir_c if np.isfinite(dir_c) else None)}
         timing["clip_s"] = time.perf_counter() - t0

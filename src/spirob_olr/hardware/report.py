@@ -132,13 +132,21 @@ def _stat(s: Optional[dict], fmt="{:.2f}") -> str:
     return f"{fmt.format(s['median'])} (range {fmt.format(s['min'])}-{fmt.format(s['max'])})"
 
 
+def _video_links(result: Mapping[str, Any], video_dir: str) -> str:
+    """Markdown links to a trial's videos that stayed on disk (``execution.video``, ``clip.file``)."""
+    files = [("execution", result["execution"].get("video")), ("clip", (result.get("clip") or {}).get("file"))]
+    links = [f"[{name}]({video_dir}/{path})" for name, path in files if path]
+    return ", ".join(links) or "not kept"
+
+
 def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summary: Mapping[str, Any],
-                    real: Optional[Mapping[str, Any]] = None) -> str:
+                    video_dir: str, real: Optional[Mapping[str, Any]] = None) -> str:
     """The markdown report: the paper's hardware table beside ours, export, re-verification, estimator accuracy.
 
     hw_summary: the hardware settings worth stating (rate, limit, camera,
-    counts); real: optional evaluations of supplied real-run videos
-    ({trial_id: evaluation dict}).
+    counts, videos kept per setting); video_dir: the trials' run directory
+    relative to the report (the links to the videos that stayed); real:
+    optional evaluations of supplied real-run videos ({trial_id: evaluation dict}).
     """
     S = metrics["settings"]
     lines = ["# Hardware validation: whole-body grasping and pick-and-throw", ""]
@@ -257,14 +265,17 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
               ""]
 
     lines += ["## Trials", "",
-              "| trial | condition | factor | duration s | sim | video | video reason |",
-              "| --- | --- | --- | --- | --- | --- | --- |"]
+              f"Every execution and clip was filmed and evaluated; the videos of the first "
+              f"{hw_summary['videos_kept_per_setting']} trials of each setting stay on disk "
+              "(`hardware.video.keep_per_setting`), the others' were deleted after evaluation.", "",
+              "| trial | condition | factor | duration s | sim | video | video reason | videos |",
+              "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for r in results:
         c = r["condition"]
         cond = f"({c['object_x_m']:+.3f}, {c['object_z_m']:+.3f})" + (" + obstacle" if "obstacle" in c else "")
         sim = "success" if r["sim"]["success"] else "FAIL"
         vid = "success" if r["video"]["success"] else "fail"
         lines.append(f"| {r['trial_id']} | {cond} | {r['export']['factor']:.2f} | {r['export']['duration_s']:.1f} | "
-                     f"{sim} | {vid} | {r['video']['reason']} |")
+                     f"{sim} | {vid} | {r['video']['reason']} | {_video_links(r, video_dir)} |")
     lines.append("")
     return "\n".join(lines)

@@ -14,7 +14,7 @@ from typing import Any, Mapping, Optional
 from ..robot.design import DesignError
 from ..strict import from_mapping
 
-__all__ = ["ExportSpec", "TrialPlan", "ObstaclePlan", "CameraSpec", "TrackerSpec", "DynamixelSpec",
+__all__ = ["ExportSpec", "TrialPlan", "ObstaclePlan", "VideoPlan", "CameraSpec", "TrackerSpec", "DynamixelSpec",
            "HardwareConfig", "hardware_from_cfg", "BACKENDS", "HardwareError"]
 
 BACKENDS = ("sim", "dynamixel")
@@ -99,6 +99,25 @@ class ObstaclePlan:
         _positive("obstacle", self, "radius_m", "budget")
         if not self.clearance_m >= 0:
             raise HardwareError(f"hardware.obstacle.clearance_m must be >= 0, got {self.clearance_m!r}")
+
+
+@dataclass(frozen=True)
+class VideoPlan:
+    """Which trial videos stay on disk (the records stay small): the first ``keep_per_setting`` trials of each
+    setting (by their index in it) keep ``video.mp4`` and ``clip.mp4``. Every trial's videos are rendered
+    and evaluated all the same (``evaluation.json``, ``clip_evaluation.json``); the others' are deleted
+    after evaluation. No result depends on it."""
+
+    keep_per_setting: int = 2
+
+    def __post_init__(self) -> None:
+        value = self.keep_per_setting
+        if isinstance(value, bool) or not isinstance(value, int) or value < 0:
+            raise HardwareError(f"hardware.video.keep_per_setting must be an integer >= 0, got {value!r}")
+
+    def keeps(self, index: int) -> bool:
+        """Whether the trial at ``index`` of its setting keeps its videos."""
+        return int(index) < self.keep_per_setting
 
 
 @dataclass(frozen=True)
@@ -261,6 +280,7 @@ class HardwareConfig:
     real_video_dir: Optional[str] = None
     trials: TrialPlan = field(default_factory=TrialPlan)
     obstacle: ObstaclePlan = field(default_factory=ObstaclePlan)
+    video: VideoPlan = field(default_factory=VideoPlan)
     export: ExportSpec = field(default_factory=ExportSpec)
     camera: CameraSpec = field(default_factory=CameraSpec)
     tracker: TrackerSpec = field(default_factory=TrackerSpec)
@@ -273,8 +293,8 @@ class HardwareConfig:
             raise HardwareError(f"hardware.n_jobs must be a positive integer, got {self.n_jobs!r}")
 
 
-SECTIONS = {"trials": TrialPlan, "obstacle": ObstaclePlan, "export": ExportSpec, "camera": CameraSpec,
-            "tracker": TrackerSpec, "dynamixel": DynamixelSpec}
+SECTIONS = {"trials": TrialPlan, "obstacle": ObstaclePlan, "video": VideoPlan, "export": ExportSpec,
+            "camera": CameraSpec, "tracker": TrackerSpec, "dynamixel": DynamixelSpec}
 
 
 def hardware_from_cfg(cfg: Mapping[str, Any]) -> HardwareConfig:
