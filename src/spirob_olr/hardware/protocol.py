@@ -43,7 +43,7 @@ from .runner import execute_trial, write_log
 from .spec import HardwareConfig
 from .trials import Trial
 from .verify import reverify
-from .video_eval import VideoEvaluation, evaluate_video
+from .video_eval import GRAVITY_MPS2, VideoEvaluation, evaluate_video
 
 __all__ = ["run_trial", "compare_to_truth", "evaluate_real_video"]
 
@@ -97,9 +97,15 @@ def compare_to_truth(est: VideoEvaluation, traj, dt: float, sim_success: bool,
     return out
 
 
-def _evaluate(path: Path, condition, spec: ProblemSpec, hw: HardwareConfig) -> VideoEvaluation:
+def _evaluate(path: Path, condition, spec: ProblemSpec, hw: HardwareConfig, twin: bool = True) -> VideoEvaluation:
+    """The video evaluation of ``path``. The twin's table friction is the model's (``object.table_friction``,
+    ``object.linear_damping_ns_per_m``): it bounds the fitted slide deceleration. A real video (``twin`` False)
+    fits the deceleration from the video alone."""
+    obj = spec.scene.object
+    known = {"slide_deceleration_mps2": obj.table_friction * GRAVITY_MPS2,
+             "slide_damping_per_s": obj.linear_damping_ns_per_m / obj.mass_kg} if twin else {}
     return evaluate_video(path, condition, hw.camera, hw.tracker, spec.grasp_spec, spec.max_direction_error_deg,
-                          float(spec.scene.object.radius_m))
+                          float(obj.radius_m), **known)
 
 
 def _kept_video(path: Path, keep: bool, trial_id: str) -> Optional[str]:
@@ -193,4 +199,4 @@ def run_trial(spec: ProblemSpec, hw: HardwareConfig, trial: Trial, export_dir: s
 
 def evaluate_real_video(spec: ProblemSpec, hw: HardwareConfig, condition, path: Path) -> dict:
     """The video evaluation of a supplied real-run video of a trial (no ground truth)."""
-    return _evaluate(Path(path), condition, spec, hw).to_dict()
+    return _evaluate(Path(path), condition, spec, hw, twin=False).to_dict()

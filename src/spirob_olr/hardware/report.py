@@ -235,8 +235,9 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
 
     lines += ["## Video evaluation against the twin's ground truth", "",
               "Calibration from the mat grid (OpenCV, lattice fit), object tracking (colour blob, parallax "
-              "corrected), release = last contact-to-free transition followed by a slide, release velocity from a "
-              "constant-deceleration fit of the free slide. Executions: the exported trials as filmed at "
+              "corrected), release = the start of the object's final free slide, worked back from where it comes "
+              "to rest (per-axis friction fit; the twin's table friction bounds the deceleration), release velocity "
+              "= the slide's velocity there. Executions: the exported trials as filmed at "
               f"{hw_summary['execution_fps']:g} fps; clips: the unscaled refined rollouts at {hw_summary['fps']:g} "
               "fps (fast releases).", "",
               "| | executions | clips |", "| --- | --- | --- |"]

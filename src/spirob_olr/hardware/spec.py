@@ -186,8 +186,8 @@ class TrackerSpec:
     background; object_height_m, robot_height_m: height of the object's top
     face and of the robot's top above the table (parallax correction);
     contact_tolerance_m: object-robot gap below which they touch in the
-    video; fit_window_s: post-release span fitted for the release velocity
-    (shorter than the slide: the object stops within v / (mu g));
+    video; fit_window_s: span of the pre-release velocity estimate, and how far back
+    before the final slide a contact with the robot must lie for a release;
     slide_tolerance_m: how far an earlier position may lie off the fitted
     slide and still belong to it (about the tracking noise);
     min_release_travel_m: travel over the fit window that makes a

@@ -9,7 +9,7 @@ expert pairs it was trained on (``training_pairs.json``, written by
     from spirob_olr.pipeline.warmstart import load_warm_start
     ws = load_warm_start("models/warmstart")
     p0 = ws.propose(conditions, "nearest")          # (n, 24) raw p, one start per condition
-    # then refine from p0, e.g. pipeline.refine.refine_conditions(cfg, conditions, p0, out_dir, setting)
+    # then refine from p0, e.g. pipeline.refine.refine_conditions(cfg, spec, conditions, p0, out_dir, setting)
 
 Kinds: ``mlp`` the paper's f_theta(xi) (Eq. nn_predict); ``nearest`` the kept
 p of the training expert nearest to xi (standardized xi, same task;
