@@ -250,7 +250,7 @@ stages:
            metrics/refine, metrics/baselines, metrics/ablations, data/conditions, results/refine_eval,
            results/ablations]
     params: [profile, settings, model.start, success.verify_timestep_divisor, objective.speed_hinge,
-             objective.direction_angle]
+             objective.direction_angle, sim.timestep_s]
     outs:
       - reports/grasp.md: {cache: false}
       - reports/comparisons.md: {cache: false}

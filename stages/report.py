@@ -86,7 +86,7 @@ def report(cfg: dict, spec: ProblemSpec) -> None:
             cfg["profile"]["name"], conditions, read_json(metrics / "experts" / "grasp.json"), warmstart,
             read_json(metrics / "refine" / "grasp.json"),
             {"refine": read_json(timing / "refine" / "grasp.json"), "warmstart": train_timing}, budgets, verify,
-            cfg["model"]["start"])
+            cfg["model"]["start"], cfg["sim"]["timestep_s"])
         texts["grasp"] += figures_section("grasp", paths, ["grasp"])
     throws = [n for n in settings if cfg["settings"][n]["task"] == "throw"]
     if throws:

@@ -68,3 +68,22 @@ def test_a_two_job_sweep_runs_each_job_and_writes_the_report(tmp_path, monkeypat
     assert report["timestep_s"] == 0.003 and "sim.timestep_s=0.003" in report["overrides"]  # the last job's
     assert [r["dt_ms"] for r in report["rows"]] == [2.0]
     assert (reports / "timestep_sensitivity.md").is_file() and (tmp_path / "reports.md").is_file()
+
+
+def _record_size(tmp_path: Path, *args: str) -> dict:
+    run = _benchmark("record_size", f"benchmark.report_dir={tmp_path}", f"hydra.run.dir={tmp_path / 'run'}", *args)
+    assert run.returncode == 0, run.stderr[-3000:]
+    return {r["kind"]: r for r in json.loads((tmp_path / "record_size.json").read_text())["rows"]}
+
+
+def test_record_size_measures_the_committed_records_and_scales_them_to_the_paper_profile(tmp_path):
+    rows = _record_size(tmp_path / "a")
+    refine = sorted((ROOT / "results" / "refine_eval").glob("*/cmaes/*.json"))
+    assert rows["refine_eval"]["measured"] == len(refine) > 0
+    assert rows["refine_eval"]["MB"] == pytest.approx(sum(p.stat().st_size for p in refine) / 1e6)
+    assert rows["refine_eval"]["paper: count"] == 500 + 3 * 100  # conf/profile/paper.yaml
+    assert rows["experts"]["paper: count"] == 84 + 3 * 10
+    # without kept videos the estimate drops by exactly their share
+    no_video = _record_size(tmp_path / "b", "hardware.video.keep_per_setting=0")
+    assert no_video["hardware trial (videos)"]["paper: MB"] == 0
+    assert no_video["refine_eval"]["paper: MB"] == rows["refine_eval"]["paper: MB"]

@@ -73,13 +73,13 @@ def _rate(k: int, n: int) -> str:
 
 def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[str, Any],
                  warmstart: Mapping[str, Any], refine: Mapping[str, Any], timing: Mapping[str, Any],
-                 budgets: Mapping[str, int], verify_divisor: int, start: str) -> str:
+                 budgets: Mapping[str, int], verify_divisor: int, start: str, timestep_s: float) -> str:
     """The whole-body grasping report (Table I, Table II(a) CMA-ES row, rollouts to success).
 
     conditions: metrics/conditions.json; experts, refine: the grasp setting's
     metrics; timing: {"refine": ..., "warmstart": ...} wall-clock figures;
     budgets: {"expert": ..., "refine": ...} rollouts per condition;
-    verify_divisor: success.verify_timestep_divisor.
+    verify_divisor: success.verify_timestep_divisor; timestep_s: sim.timestep_s (s).
     """
     n, wins = refine["n"], refine["successes"]
     rate, paper_rate = refine["success_rate"], PAPER["grasp_success_rate"]
@@ -140,13 +140,14 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         "",
         "Modelling choices the paper does not specify, so our numbers are not expected to match exactly: "
         "robot dimensions and stiffness (a 0.46 m, 24-unit design from the public SpiRob design tool), "
-        "cable slack and stroke, the timestep (2 ms), the objective weights, the five phase functions of g(t), "
+        f"cable slack and stroke, the timestep ({timestep_s * 1e3:g} ms), the objective weights, the five phase "
+        "functions of g(t), "
         "CMA-ES sigma0 and budgets, the MLP, and the grasp success test, which we make physical "
         "(enclosure plus retention under 0.1 N pushes from 8 directions) rather than a visual judgement. "
         "Our sweep term scores |A_wrap| (mirror symmetric) where the paper's is counter-clockwise. "
         "Test positions come from the part of the paper's box that our robot can grasp. "
         f"A success must also pass when the rollout is repeated at the timestep / {verify_divisor}, so that no "
-        "success is a numerical artefact of the 2 ms step.",
+        f"success is a numerical artefact of the {timestep_s * 1e3:g} ms step.",
     ]
     return "\n".join(lines) + "\n"
 
