@@ -78,7 +78,8 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
                                  + files(ROOT / "results" / "hardware" / "obstacle"),
         "hardware trial (videos)": [f for d in trials for f in files(d, "*") if f.name in VIDEOS],
     }
-    have = counts(cfg)
+    # the records on disk, counted: files per kind, conditions per set, trial folders (with videos)
+    have = {kind: len(paths) for kind, paths in groups.items()}
     have["conditions"] = sum(len(json.loads(p.read_text())) for p in conditions)
     have["hardware trial (JSON)"] = len(trials)
     have["hardware trial (videos)"] = len({f.parent for f in groups["hardware trial (videos)"]})
