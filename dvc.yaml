@@ -136,6 +136,7 @@ stages:
         - profile.grasp
         - profile.throw
         - model.start
+        - model.start_candidates
       outs:
         - results/refine_eval/${item}/cmaes: {persist: true, cache: false}
       metrics:
@@ -249,8 +250,8 @@ stages:
            metrics/conditions.json, metrics/experts, models/warmstart, metrics/warmstart_history.json,
            metrics/refine, metrics/baselines, metrics/ablations, data/conditions, results/refine_eval,
            results/ablations]
-    params: [profile, settings, model.start, success.verify_timestep_divisor, objective.speed_hinge,
-             objective.direction_angle, sim.timestep_s]
+    params: [profile, settings, model.start, model.start_candidates, success.verify_timestep_divisor,
+             objective.speed_hinge, objective.direction_angle, sim.timestep_s]
     outs:
       - reports/grasp.md: {cache: false}
       - reports/comparisons.md: {cache: false}

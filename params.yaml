@@ -154,7 +154,8 @@ model:
   seed: 0
   mirror_augment: true
   successes_only: true
-  start: nearest
+  start: nearest_mirror
+  start_candidates: 8
 profile:
   name: quick
   settings:
@@ -192,6 +193,7 @@ profile:
   ablations:
     names:
     - mlp_start
+    - nearest_start
     - nearest_mirror_start
     - no_wrap
     - no_gap

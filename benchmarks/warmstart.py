@@ -6,7 +6,9 @@ f_theta, the trained model in ``models/warmstart``), ``nearest`` (the kept p of
 the nearest training expert) and ``nearest_mirror`` (the nearest of the experts
 and their mirror images: the task is mirror symmetric in x, so the mirrored
 expert solves the mirrored condition, and an expert of one mode is never
-averaged with another as an MLP regression does). Every start refines with
+averaged with another as an MLP regression does); ``nearest_k`` and ``nearest_mirror_k``
+propose the ``benchmark.candidates`` nearest of those, which CMA-ES rolls out as its first
+batch, nearest first (``model.start_candidates`` in the pipeline). Every start refines with
 CMA-ES (``optimizer``) on the first ``benchmark.n_grasp`` grasp and
 ``benchmark.n_throw`` test conditions of every throw setting (``profile.settings``; the committed
 ``data/conditions``, or with ``benchmark.held_out_seed`` a test set that seed draws on the committed
@@ -14,9 +16,9 @@ reach map, in place of every task's ``test_seed``), with the refinement seeds of
 budget per task, stopping at the first verified success.
 
 Per setting and start: direct success (the start executed without refinement,
-judged by ``verdict.judge_kept``), refined success, median and 90th-percentile
-rollouts to success (the start is rollout 1), the mean rollouts with a failure
-counted at the budget, and wall time per condition. Then the expert-count
+judged by ``verdict.judge_kept``; of k candidates: any of them, and the first alone),
+refined success, median and 90th-percentile rollouts to success (the start is rollout 1), the mean rollouts with
+a failure counted at the budget, and wall time per condition. Then the expert-count
 curve on the first ``benchmark.curve_n_test`` grasp test conditions: the grasp experts
 (verified successes, ``model.successes_only``) cut to nested seeded subsets of
 ``benchmark.curve_sizes`` experts (every throw expert kept), the MLP retrained on each
@@ -24,7 +26,8 @@ subset (``model`` config) and the nearest experts taken from it.
 
     python benchmarks/warmstart.py [benchmark.n_grasp=10] [benchmark.n_throw=3] [benchmark.grasp_budget=300]
         [benchmark.throw_budget=300] [benchmark.curve_sizes=[3,6,11,22]] [benchmark.curve_n_test=6]
-        [benchmark.curve_starts=[mlp,nearest]] [benchmark.starts=[neutral,random,mlp,nearest,nearest_mirror]]
+        [benchmark.curve_starts=[mlp,nearest]] [benchmark.candidates=8]
+        [benchmark.starts=[neutral,random,mlp,nearest,nearest_mirror,nearest_mirror_k]]
         [benchmark.subset_seed=0] [benchmark.held_out_seed=null] [benchmark.report_dir=reports/benchmarks]
         [overrides...] [--multirun]
 
@@ -63,27 +66,33 @@ from spirob_olr.progress import ProgressLog
 from spirob_olr.strict import from_mapping
 from spirob_olr.verdict import judge_kept
 
-STARTS = ("neutral", "random", "mlp", "nearest", "nearest_mirror")
+STARTS = ("neutral", "random", "mlp", "nearest", "nearest_mirror", "nearest_k", "nearest_mirror_k")
 # the options that size the run, named in the report's command even at their defaults
-SIZE_KEYS = ("n_grasp", "n_throw", "grasp_budget", "throw_budget", "starts", "curve_sizes", "curve_n_test",
-             "curve_starts", "subset_seed", "held_out_seed")
+SIZE_KEYS = ("n_grasp", "n_throw", "grasp_budget", "throw_budget", "starts", "candidates", "curve_sizes",
+             "curve_n_test", "curve_starts", "subset_seed", "held_out_seed")
 
 
-def starts_for(ws: WarmStart, cfg: dict, spec: ProblemSpec, setting: str, conditions: list,
-               kind: str) -> np.ndarray:
-    """(n, 24) start p of ``kind`` for ``conditions`` of ``setting``."""
-    return random_starts(cfg, spec, setting, conditions) if kind == "random" else ws.propose(conditions, kind)
+def starts_for(ws: WarmStart, cfg: dict, spec: ProblemSpec, setting: str, conditions: list, kind: str,
+               candidates: int) -> list[np.ndarray]:
+    """Per condition of ``setting``, the (k, 24) start p of ``kind`` (k = ``candidates`` for the ``_k`` kinds, else
+    1)."""
+    if kind == "random":
+        return [p[None] for p in random_starts(cfg, spec, setting, conditions)]
+    if kind.endswith("_k"):
+        return ws.candidates(conditions, kind.removesuffix("_k"), candidates)
+    return [p[None] for p in ws.propose(conditions, kind)]
 
 
-def run_start(cfg: dict, spec: ProblemSpec, setting: str, conditions: list, starts: np.ndarray, budget: int,
+def run_start(cfg: dict, spec: ProblemSpec, setting: str, conditions: list, starts: list, budget: int,
               log: ProgressLog) -> list[dict]:
-    """Refine every condition from its start; each record gains ``direct`` (the start's verdict); ``log``
-    counts each refinement."""
+    """Refine every condition from its (k, 24) start candidates; each record gains ``direct`` (any candidate's
+    verdict is a success); ``log`` counts each refinement."""
     nthread = int(cfg["parallel"]["nthread"])
     engine = cached_engine(spec.scene, nthread)
     out = []
     for cond, x0 in zip(conditions, starts):
-        direct = judge_kept(spec.problem(engine, cond), x0).success
+        problem = spec.problem(engine, cond)
+        direct = any(judge_kept(problem, x).success for x in x0)
         rec = refine_job(spec, cond.to_dict(), budget, refine_seed(cfg, setting, cond.condition_id), True,
                          x0=x0.tolist(), nthread=nthread)
         if rec["start_success"] != direct:
@@ -99,8 +108,9 @@ def summarize(records: list[dict], budget: int) -> dict:
     wins = np.array([r["evals_to_success"] for r in records if r["success"]], dtype=float)
     cost = np.array([r["evals_to_success"] if r["success"] else budget for r in records], dtype=float)
     direct = sum(r["direct"] for r in records)
+    first = sum(r["first_start_success"] for r in records)
     walls = np.array([r["wall_time_s"] for r in records])
-    return {"direct_success": f"{direct}/{n}", "direct_rate": direct / n,
+    return {"direct_success": f"{direct}/{n}", "direct_rate": direct / n, "direct_first": f"{first}/{n}",
             "refined_success": f"{len(wins)}/{n}", "refined_rate": len(wins) / n,
             "median_rollouts": float(np.median(wins)) if len(wins) else float("nan"),
             "p90_rollouts": float(np.percentile(wins, 90)) if len(wins) else float("nan"),
@@ -123,6 +133,8 @@ def curve_warm_start(cfg: dict, spec: ProblemSpec, records: list[dict], size: in
 @benchmark_main("warmstart", choices={"starts": STARTS, "curve_starts": STARTS[2:]})
 def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     """Refine from every start, then the expert-count curve; print and report the tables and the targets."""
+    if opts["candidates"] < 1:
+        raise InputError(f"benchmark.candidates={opts['candidates']}: allowed: an integer >= 1")
     settings = list(cfg["profile"]["settings"])
     spec = problem_spec_from_cfg(cfg)  # built once, handed to every refinement
     records = training_records(read_expert_records(ROOT / "data" / "conditions", ROOT / "data" / "experts",
@@ -143,7 +155,8 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
             task = tasks[setting]
             for kind in opts["starts"]:
                 recs = run_start(cfg, spec, setting, conditions,
-                                 starts_for(ws, cfg, spec, setting, conditions, kind), budgets[task], log)
+                                 starts_for(ws, cfg, spec, setting, conditions, kind, opts["candidates"]),
+                                 budgets[task], log)
                 rows.append({"setting": setting, "start": kind, "experts": len(ws.xi_train),
                              **summarize(recs, budgets[task])})
                 print_row(rows[-1])
@@ -151,7 +164,8 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
             for size in opts["curve_sizes"]:
                 sub = curve_warm_start(cfg, spec, records, size, opts["subset_seed"], Path(tmp))
                 for kind in opts["curve_starts"]:
-                    recs = run_start(cfg, spec, "grasp", curve_tests, sub.propose(curve_tests, kind),
+                    recs = run_start(cfg, spec, "grasp", curve_tests,
+                                     starts_for(sub, cfg, spec, "grasp", curve_tests, kind, opts["candidates"]),
                                      opts["grasp_budget"], log)
                     curve.append({"setting": "grasp (curve)", "start": kind, "experts": len(sub.xi_train),
                                   "grasp_experts": size, **summarize(recs, opts["grasp_budget"])})
@@ -168,7 +182,8 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
              f"{opts['n_throw']} test conditions per throw setting ({source}), refine_eval's seeds, budgets "
              f"grasp {opts['grasp_budget']}, throw {opts['throw_budget']} rollouts (the start is rollout 1). "
              f"{len(records)} training experts ({grasp_count} grasp; verified successes: model.successes_only = "
-             f"{cfg['model']['successes_only']}). Direct: the start executed alone, judged by verdict.judge_kept. "
+             f"{cfg['model']['successes_only']}). Direct: the start executed alone, judged by verdict.judge_kept (`_k` "
+             f"starts: any of their {opts['candidates']} candidates; `direct_first`: the first alone). "
              f"Median / p90 rollouts: over the successes; mean rollouts counts a failure at the budget. Curve rows "
              f"(`grasp (curve)`): the first {opts['curve_n_test']} grasp test conditions, the MLP retrained and the "
              f"nearest experts taken on `grasp_experts` seeded grasp experts (seed {opts['subset_seed']}) plus every "
@@ -195,7 +210,8 @@ def test_conditions(cfg: dict, settings: list, held_out_seed) -> dict:
 
 
 def print_row(r: dict) -> None:
-    print(f"{r['setting']:14s} {r['start']:15s} experts={r['experts']:3d} direct={r['direct_success']:>6s} "
+    print(f"{r['setting']:14s} {r['start']:16s} experts={r['experts']:3d} direct={r['direct_success']:>6s} "
+          f"(first {r['direct_first']:>6s}) "
           f"refined={r['refined_success']:>6s} median={r['median_rollouts']:6.0f} p90={r['p90_rollouts']:6.0f} "
           f"mean(fail=budget)={r['mean_rollouts_fail_at_budget']:6.0f} wall/cond={r['median_wall_s']:5.1f} s",
           flush=True)

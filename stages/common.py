@@ -61,8 +61,9 @@ def nn_starts(conditions: list[TaskCondition]):
 
 
 def warm_starts(cfg: dict, conditions: list[TaskCondition]):
-    """(n, 24) the configured warm start (``model.start``) of the trained model directory for ``conditions``."""
-    return _warm_start().propose(conditions, cfg["model"]["start"])
+    """The configured warm start of the trained model directory for ``conditions``: one (k_i, 24) array of
+    ``model.start_candidates`` candidates of kind ``model.start`` per condition."""
+    return _warm_start().candidates(conditions, cfg["model"]["start"], cfg["model"]["start_candidates"])
 
 
 def metric_files(relative: str) -> list[Path]:

@@ -86,7 +86,7 @@ def report(cfg: dict, spec: ProblemSpec) -> None:
             cfg["profile"]["name"], conditions, read_json(metrics / "experts" / "grasp.json"), warmstart,
             read_json(metrics / "refine" / "grasp.json"),
             {"refine": read_json(timing / "refine" / "grasp.json"), "warmstart": train_timing}, budgets, verify,
-            cfg["model"]["start"], cfg["sim"]["timestep_s"])
+            cfg["model"]["start"], cfg["model"]["start_candidates"], cfg["sim"]["timestep_s"])
         texts["grasp"] += figures_section("grasp", paths, ["grasp"])
     throws = [n for n in settings if cfg["settings"][n]["task"] == "throw"]
     if throws:
@@ -95,7 +95,8 @@ def report(cfg: dict, spec: ProblemSpec) -> None:
             cfg["profile"]["name"], {n: cfg["settings"][n] for n in throws}, conditions,
             per_setting("experts", throws), warmstart, with_medians(per_setting("refine", throws)),
             {"refine": per_setting("refine", throws, timing), "warmstart": train_timing}, budgets, verify,
-            cfg["objective"]["speed_hinge"], cfg["objective"]["direction_angle"], cfg["model"]["start"])
+            cfg["objective"]["speed_hinge"], cfg["objective"]["direction_angle"], cfg["model"]["start"],
+            cfg["model"]["start_candidates"])
         texts["throw"] += figures_section("throw", paths, throws)
     def summary(recs):
         return {**refine_summary(recs), **timing_summary(recs)}
@@ -104,7 +105,7 @@ def report(cfg: dict, spec: ProblemSpec) -> None:
         prof["name"], {s: {m: summary(r) for m, r in by.items()} for s, by in compared.items()},
         {name: summary(r) for name, r in ablated.items()},
         {s: prof[cfg["settings"][s]["task"]]["refine_budget"] for s in settings}, train_timing.get("train_time_s"),
-        cfg["model"]["start"], prof["ablations"]["cost_start"])
+        cfg["model"]["start"], cfg["model"]["start_candidates"], prof["ablations"]["cost_start"])
     texts["comparisons"] += figures_section("comparisons", paths, [])
     header = provenance_header(ROOT, cfg, "report")  # config, code, and whether the inputs were stale
     (ROOT / "reports" / "comparisons.md").write_text(stamp(texts["comparisons"], header))

@@ -42,6 +42,8 @@ def no_engine(monkeypatch):
     (["success.verify_timestep_divisor=0"], ["success.verify_timestep_divisor", "positive integer", "got 0"]),
     (["--bogus"], ["--bogus", "key=value"]),
     (["warm_start=models/none"], ["warm_start=models/none", "training_pairs.json", "train_warmstart"]),
+    (["warm_start=models/warmstart", "method=de"], ["model.start_candidates=8", "method=de", "allowed: 1"]),
+    (["model.start=mlp"], ["model.start_candidates=8", "model.start=mlp", "proposes one start"]),
     (["method=bobyqa"], ["method=bobyqa", "unknown refiner", "cmaes, de, nelder_mead, spsa, turbo, ws_cmaes"]),
     (["method=ws_cmaes"], ["method=ws_cmaes", "source_x", "allowed: cmaes, de, nelder_mead, spsa, turbo"]),
 ])

@@ -14,7 +14,8 @@ from hydra.utils import get_method
 
 from boxes import SHIFT, X0, Box, D
 from spirob_olr.cli import load_config
-from spirob_olr.learn.nearest import nearest_expert, nearest_indices
+from spirob_olr.actuation import mirror_params
+from spirob_olr.learn.nearest import nearest_expert, nearest_experts, nearest_indices
 from spirob_olr.optim import method_options, refine, refiner_spec
 from spirob_olr.problem import FunctionProblem
 
@@ -59,8 +60,8 @@ class Recording(FunctionProblem):
         return super().evaluate(params, judge)
 
 
-def run(method, problem, budget=101, seed=0, scale=0.2, stop_on_success=False, **kw):
-    return refine(REFINERS[method], problem, X0, budget, seed, scale, stop_on_success, name=method,
+def run(method, problem, budget=101, seed=0, scale=0.2, stop_on_success=False, x0=X0, **kw):
+    return refine(REFINERS[method], problem, x0, budget, seed, scale, stop_on_success, name=method,
                   **{**options(method, problem.fn), **kw})
 
 
@@ -266,3 +267,38 @@ def test_nearest_errors_name_the_problem():
         nearest_expert(xi_train, p_train, np.array([throw(0.0, 0.2, 90.0, 0.2)]))
     with pytest.raises(ValueError, match="finite"):
         nearest_expert(xi_train, p_train, np.array([[np.nan, 0.2, 0.0, 0.0, 0.0, 0.0]]))
+
+
+def test_k_nearest_are_ordered_by_distance_and_never_repeat_an_expert():
+    xi_train = np.array([grasp(-0.10, 0.20), grasp(0.00, 0.25), grasp(0.10, 0.20), throw(0.05, 0.3, 90.0, 0.2)])
+    query = np.array([grasp(0.09, 0.21), throw(0.0, 0.3, 90.0, 0.2)])
+    found = nearest_experts(xi_train, experts(4), query, k=3)
+    np.testing.assert_array_equal(found[0][:, 0], [2, 1, 0])  # the grasp query: its 3 grasps, nearest first
+    np.testing.assert_array_equal(found[1][:, 0], [3])  # the throw task has one expert: one start, not three
+    np.testing.assert_array_equal(found[0][0], nearest_expert(xi_train, experts(4), query[:1])[0])
+    mirrored = nearest_experts(xi_train[:1], experts(1), np.array([grasp(0.10, 0.20)]), k=2, mirror=True)[0]
+    np.testing.assert_array_equal(mirrored, np.stack([mirror_params(experts(1)[0]), experts(1)[0]]))
+    with pytest.raises(ValueError, match="k must be an integer >= 1, got 0"):
+        nearest_experts(xi_train, experts(4), query, k=0)
+
+
+def test_cmaes_rolls_the_start_candidates_out_first_in_order_and_counts_them():
+    """Candidates [far, near]: the near one succeeds at rollout 2, the start succeeded (not its first)."""
+    near, far = X0 + 0.9 * (SHIFT - X0), np.full(D, -1.0)
+    threshold = sphere(near[None])[0] + 1e-9
+    problem = Recording(sphere, BOX, success_below=threshold)
+    res = run("cmaes", problem, x0=np.stack([far, near]), budget=200, stop_on_success=True)
+    np.testing.assert_allclose(problem.batches[0], np.stack([far, near]), rtol=0, atol=1e-12)  # via the unit box
+    assert res.evals_to_success == 2 and res.start_success and not res.first_start_success
+    assert res.start_cost == pytest.approx(sphere(near[None])[0], abs=1e-12)
+    # no success among them: CMA-ES's mean starts at the better candidate, so its first generation is near it
+    problem = Recording(sphere, BOX)
+    run("cmaes", problem, x0=np.stack([far, near]), budget=17)
+    assert np.abs(problem.batches[1].mean(axis=0) - near).max() < np.abs(problem.batches[1].mean(axis=0) - far).max()
+
+
+def test_only_cmaes_takes_start_candidates():
+    res = run("de", FunctionProblem(sphere, BOX), x0=X0[None], budget=20)  # (1, d) is one start
+    assert res.evaluations == 20
+    with pytest.raises(ValueError, match=r"'de' starts from one x0.*model.start_candidates"):
+        run("de", FunctionProblem(sphere, BOX), x0=np.stack([X0, X0]), budget=20)

@@ -162,3 +162,27 @@ def test_the_mlp_cmaes_baseline_is_cmaes_from_the_mlp_start(model_dir, tmp_path)
     ref = refine_conditions(cfg, spec, conditions, p_hat, tmp_path / "r", "grasp")[0]
     assert {k: v for k, v in base.items() if k not in ("wall_time_s", "checksum")} == \
         {k: v for k, v in ref.items() if k not in ("wall_time_s", "checksum")}
+
+
+def test_start_candidates_are_the_k_nearest_nearest_first_and_one_start_for_the_other_kinds(model_dir):
+    records = model_dir[2]
+    ws = load_warm_start(model_dir[0])
+    grasp, throw = TaskCondition.from_xi(records[3]["xi"]), TaskCondition.throw(0.05, 0.2, 90.0, 0.5)
+    near, neutral = ws.candidates([grasp, throw], "nearest_mirror", 5)
+    assert near.shape == (5, 24) and neutral.shape == (1, 24)  # the throw task has no expert: the neutral p alone
+    np.testing.assert_array_equal(near[0], records[3]["p"])
+    np.testing.assert_array_equal(near[0], ws.propose([grasp], "nearest_mirror")[0])
+    assert len({tuple(row) for row in near}) == 5  # five distinct experts or mirror images
+    np.testing.assert_array_equal(neutral[0], neutral_p())
+    assert ws.candidates([grasp], "nearest", 50)[0].shape == (len(records), 24)  # at most every expert, once
+    np.testing.assert_array_equal(ws.candidates([grasp], "mlp", 1)[0], ws.propose([grasp], "mlp"))
+    with pytest.raises(ValueError, match="'mlp' proposes one start per condition, got k=8"):
+        ws.candidates([grasp], "mlp", 8)
+
+
+def test_start_candidates_config_is_checked_against_the_start():
+    assert WarmStartConfig(start="nearest_mirror", start_candidates=8).start_candidates == 8
+    with pytest.raises(ValueError, match=r"model.start_candidates=8: model.start=mlp proposes one start"):
+        WarmStartConfig(start="mlp", start_candidates=8)
+    with pytest.raises(ValueError, match="model.start_candidates must be an integer >= 1, got 0"):
+        WarmStartConfig(start="nearest", start_candidates=0)

@@ -10,7 +10,8 @@ benchmark:
   n_throw: 3                       # test conditions per throw setting (the first ones)
   grasp_budget: 300                # rollouts per grasp refinement
   throw_budget: 300                # rollouts per throw refinement
-  starts: [neutral, random, mlp, nearest, nearest_mirror]  # the warm starts compared
+  starts: [neutral, random, mlp, nearest, nearest_mirror, nearest_mirror_k]  # the warm starts compared
+  candidates: 8                    # start candidates of the _k starts (CMA-ES's first batch; model.start_candidates)
   curve_sizes: [3, 6, 11, 22]      # grasp expert counts of the expert-count curve ([]: no curve)
   curve_n_test: 6                  # grasp test conditions of the curve
   curve_starts: [mlp, nearest]     # the starts of the curve (mlp, nearest, nearest_mirror)

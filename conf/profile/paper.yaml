@@ -27,6 +27,6 @@ baselines:                     # Table II: every method on every setting's whole
   settings: [grasp, throw135, throw45, throw90]
   n_test: 500                  # capped by each setting's test-set size (100 per throw direction)
 ablations:                     # Table III (grasp, 500 conditions)
-  names: [mlp_start, nearest_mirror_start, no_wrap, no_gap, no_nn]
+  names: [mlp_start, nearest_start, nearest_mirror_start, no_wrap, no_gap, no_nn]
   n_test: 500
   cost_start: mlp               # no_wrap / no_gap refine from the paper's NN start (its ablations did)

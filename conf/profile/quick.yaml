@@ -29,6 +29,6 @@ baselines:                     # Table II: other refiners, same NN start and bud
   settings: [grasp]
   n_test: 4                    # the first 4 grasp test conditions
 ablations:                     # Table III (grasp)
-  names: [mlp_start, nearest_mirror_start, no_wrap, no_gap, no_nn]
+  names: [mlp_start, nearest_start, nearest_mirror_start, no_wrap, no_gap, no_nn]
   n_test: 6
   cost_start: mlp               # no_wrap / no_gap refine from the paper's NN start (its ablations did)

@@ -181,6 +181,10 @@ def check_solve_inputs(cfg: dict[str, Any]):
                          f"robot at rest; allowed: at least its radius + 5 mm clear of the body")
     if warm_start is not None:
         _check_warm_start(Path(warm_start), cfg["model"]["start"])
+        k = cfg["model"]["start_candidates"]
+        if k != 1 and refiner != "cmaes":
+            raise InputError(f"model.start_candidates={k}: method={refiner} starts from one p; allowed: 1 "
+                             f"(several start candidates are CMA-ES's first batch)")
     spec = setting_of(cfg, setting)  # names a bad direction or v_min as settings.<setting>.<key>
     if spec["task"] == "grasp":
         return cfg, TaskCondition.grasp(x, z)
@@ -205,7 +209,8 @@ def solve_and_report(cfg: dict[str, Any], out: Path) -> int:
     """Solve the condition of ``cfg`` (conf/solve.yaml composed) with the refiner ``method`` names
     (conf/refiner, CMA-ES by
     default; the common initial step is optimizer.sigma0) from the neutral p, or with ``warm_start`` (a trained
-    model directory) from its ``model.start`` proposal; write it into ``out``; returns the exit status."""
+    model directory) from its ``model.start`` proposal (``model.start_candidates`` of them); write it into
+    ``out``; returns the exit status."""
     from .config import problem_spec_from_cfg
     from .pipeline.solve import solve_with, write_solution
     from .sim import RolloutEngine
@@ -219,7 +224,8 @@ def solve_and_report(cfg: dict[str, Any], out: Path) -> int:
     if warm_start is not None:
         from .pipeline.warmstart import load_warm_start
 
-        x0 = load_warm_start(warm_start).propose([condition], cfg["model"]["start"])[0]
+        x0 = load_warm_start(warm_start).candidates([condition], cfg["model"]["start"],
+                                                    cfg["model"]["start_candidates"])[0]
     opt = cfg["optimizer"]
     result = solve_with(problem, refiner, budget=opt["budget"], seed=cfg["seed"], scale=spec.sigma0,
                         stop_on_success=opt["stop_on_success"], x0=x0)

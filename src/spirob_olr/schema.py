@@ -164,6 +164,7 @@ class ModelSchema:
     mirror_augment: bool = MISSING
     successes_only: bool = MISSING
     start: str = MISSING
+    start_candidates: int = MISSING
 
 
 @dataclass

@@ -27,7 +27,7 @@ from ..actuation import PARAM_DIM, mirror_params
 from ..conditions import XI_DIM, mirror_xi
 from .normalization import STD_FLOOR
 
-__all__ = ["TAU_COLUMN", "nearest_indices", "nearest_expert"]
+__all__ = ["TAU_COLUMN", "nearest_indices", "nearest_expert", "nearest_experts"]
 
 TAU_COLUMN = 2
 """Column of xi holding the task flag tau (0 grasp, 1 throw; see conditions.py)."""
@@ -48,13 +48,9 @@ def _training_conditions(xi_train) -> np.ndarray:
     return _as_matrix("xi_train", xi_train, XI_DIM)
 
 
-def nearest_indices(xi_train: np.ndarray, xi: np.ndarray, same_task: bool = True) -> np.ndarray:
-    """(n,) int: for each query row of ``xi`` (n, 6) the index of its nearest row of ``xi_train`` (M, 6), M >= 1.
-
-    With ``same_task`` only training conditions with the query's tau
-    (column TAU_COLUMN) are candidates; a query whose task has none raises
-    ValueError. The standardization is fitted on all of ``xi_train``.
-    """
+def _distances(xi_train: np.ndarray, xi: np.ndarray, same_task: bool) -> np.ndarray:
+    """(n, M) squared standardized distances of the query rows ``xi`` (n, 6) to ``xi_train`` (M, 6);
+    inf to a training condition of another task when ``same_task`` (ValueError for a query whose task has none)."""
     train = _training_conditions(xi_train)
     query = _as_matrix("xi", xi, XI_DIM)
     std = train.std(axis=0)
@@ -72,7 +68,28 @@ def nearest_indices(xi_train: np.ndarray, xi: np.ndarray, same_task: bool = True
                              f"(training taus: {sorted(set(train[:, TAU_COLUMN].tolist()))}); pass same_task=False "
                              f"to allow other tasks")
         dist2 = np.where(allowed, dist2, np.inf)
-    return np.argmin(dist2, axis=1)
+    return dist2
+
+
+def nearest_indices(xi_train: np.ndarray, xi: np.ndarray, same_task: bool = True) -> np.ndarray:
+    """(n,) int: for each query row of ``xi`` (n, 6) the index of its nearest row of ``xi_train`` (M, 6), M >= 1.
+
+    With ``same_task`` only training conditions with the query's tau
+    (column TAU_COLUMN) are candidates; a query whose task has none raises
+    ValueError. The standardization is fitted on all of ``xi_train``.
+    """
+    return np.argmin(_distances(xi_train, xi, same_task), axis=1)
+
+
+def _with_mirrors(xi_train: np.ndarray, p_train: np.ndarray, mirror: bool) -> tuple[np.ndarray, np.ndarray]:
+    train = _training_conditions(xi_train)
+    params = _as_matrix("p_train", p_train, PARAM_DIM)
+    if len(params) != len(train):
+        raise ValueError(f"p_train has {len(params)} rows but xi_train has {len(train)}: one expert per training "
+                         f"condition")
+    if mirror:
+        train, params = np.concatenate([train, mirror_xi(train)]), np.concatenate([params, mirror_params(params)])
+    return train, params
 
 
 def nearest_expert(xi_train: np.ndarray, p_train: np.ndarray, xi: np.ndarray, same_task: bool = True,
@@ -84,11 +101,20 @@ def nearest_expert(xi_train: np.ndarray, p_train: np.ndarray, xi: np.ndarray, sa
     ``mirror`` adds the mirror image of every expert to the candidates (2M;
     the standardization is then fitted on all 2M conditions).
     """
-    train = _training_conditions(xi_train)
-    params = _as_matrix("p_train", p_train, PARAM_DIM)
-    if len(params) != len(train):
-        raise ValueError(f"p_train has {len(params)} rows but xi_train has {len(train)}: one expert per training "
-                         f"condition")
-    if mirror:
-        train, params = np.concatenate([train, mirror_xi(train)]), np.concatenate([params, mirror_params(params)])
+    train, params = _with_mirrors(xi_train, p_train, mirror)
     return params[nearest_indices(train, xi, same_task)].copy()
+
+
+def nearest_experts(xi_train: np.ndarray, p_train: np.ndarray, xi: np.ndarray, k: int, same_task: bool = True,
+                    mirror: bool = False) -> list[np.ndarray]:
+    """For each query xi (n, 6), a (k_i, 24) array: the p of its ``k`` nearest experts, nearest first.
+
+    k_i = min(k, the number of candidates of the query's task): a task with fewer experts gives fewer
+    starts, never a repeated one. Row 0 is :func:`nearest_expert`'s answer; ties go to the lower index.
+    """
+    if int(k) != k or k < 1:
+        raise ValueError(f"k must be an integer >= 1, got {k!r}")
+    train, params = _with_mirrors(xi_train, p_train, mirror)
+    dist2 = _distances(train, xi, same_task)
+    order = np.argsort(dist2, axis=1, kind="stable")[:, :int(k)]
+    return [params[row[np.isfinite(d[row])]].copy() for row, d in zip(order, dist2)]

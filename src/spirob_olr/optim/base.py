@@ -42,6 +42,8 @@ class RefineResult:
     evaluations: rollouts spent (the start point included).
     evals_to_success: evaluation count at the first success, or None.
     costs, successes: (evaluations,) per-evaluation history, in order.
+    start_cost, start_success: the start's outcome (of a batch of start candidates: the lowest cost, any
+    success); first_start_success: the first start's success alone.
     generations: per-iteration summaries (method specific).
     """
 
@@ -54,6 +56,7 @@ class RefineResult:
     successes: np.ndarray
     start_cost: float
     start_success: bool
+    first_start_success: bool
     best_outcome: dict = field(default_factory=dict)
     generations: list = field(default_factory=list)
 
@@ -141,7 +144,9 @@ class BudgetedObjective:
         self._log.update(len(params), success=int(np.count_nonzero(ev.success)))
         self._bar.set_postfix(best=f"{self.best_cost:.3f}", success=self.evals_to_success is not None)
 
-    def result(self, generations: list) -> RefineResult:
+    def result(self, generations: list, n_start: int = 1) -> RefineResult:
+        """The run's result; the start is its first ``n_start`` evaluations (a batch of start candidates: its
+        outcome is the lowest cost and any success among them; ``first_start_success`` the first one's)."""
         self._bar.close()
         if not self.judge_every:  # judge the kept solution once (a deterministic re-run of a counted rollout)
             ev = self.problem.evaluate(self.best_x[None])
@@ -151,6 +156,7 @@ class BudgetedObjective:
             best_x=self.best_x, best_cost=self.best_cost, success_x=self.success_x,
             evaluations=self.evaluations, evals_to_success=self.evals_to_success,
             costs=np.array(self.costs), successes=np.array(self.successes, dtype=bool),
-            start_cost=self.costs[0], start_success=self.successes[0],
+            start_cost=min(self.costs[:n_start]), start_success=any(self.successes[:n_start]),
+            first_start_success=self.successes[0],
             best_outcome=self.best_outcome, generations=generations,
         )

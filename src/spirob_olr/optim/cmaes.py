@@ -52,6 +52,9 @@ def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, confi
                  stop_on_success: bool = False, desc: str = "CMA-ES", judge_every: bool = True) -> RefineResult:
     """Minimize the problem's cost from ``x0`` (raw p, (d,)) with m0 = x0, C0 = I.
 
+    ``x0`` may be (k, d) start candidates, best first (e.g. the k nearest experts): they are rolled out as
+    the first batch, in order (so the rollouts to a success count the candidates before it), and m0 is the
+    one of lowest cost; the start's outcome in the result is the best of the batch.
     Exactly ``budget`` rollouts at most, x0 included (pycma's own
     ``maxfevals`` can overshoot by a population, so the wrapper counts).
     With ``stop_on_success`` it stops at the first candidate that passes
@@ -63,10 +66,11 @@ def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, confi
     because its seed 0 means "from the clock").
     """
     objective = BudgetedObjective(problem, budget, stop_on_success, desc, judge_every)
-    z0 = objective.to_unit(np.asarray(x0, dtype=float))
+    starts = np.atleast_2d(objective.to_unit(np.asarray(x0, dtype=float)))
+    z0 = starts[0]
     generations = []
     try:
-        objective(z0[None])
+        z0 = starts[int(np.argmin(objective(starts)))]
         for restart in itertools.count():
             start = z0
             if restart and config.restart_kick:
@@ -90,4 +94,4 @@ def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, confi
                                     "restart": restart})
     except BudgetExhausted:
         pass
-    return objective.result(generations)
+    return objective.result(generations, n_start=len(starts))

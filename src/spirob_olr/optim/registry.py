@@ -94,7 +94,8 @@ def refine(spec: Mapping[str, Any], problem: Problem, x0: np.ndarray, budget: in
            stop_on_success: bool, judge_every: bool = True, desc: str = "", name: str = "",
            **options) -> RefineResult:
     """Refine from ``x0`` ((d,) raw p) with the refiner ``spec`` (a ``conf/refiner`` node: ``_target_``,
-    ``_partial_``, options; e.g. ``refiner_spec(cfg["refiners"], "de")``).
+    ``_partial_``, options; e.g. ``refiner_spec(cfg["refiners"], "de")``). CMA-ES also takes (k, d) start
+    candidates, evaluated as its first batch; a (1, d) x0 is one start for every method.
 
     Args:
         budget: rollouts at most, x0 included (evaluation 1).
@@ -118,6 +119,12 @@ def refine(spec: Mapping[str, Any], problem: Problem, x0: np.ndarray, budget: in
     if missing:
         raise ValueError(f"optimizer method {name!r} needs option(s) {', '.join(missing)}")
     _check_scale(scale)
+    x0 = np.asarray(x0, dtype=float)
+    if x0.ndim == 2 and len(x0) == 1:
+        x0 = x0[0]
+    if x0.ndim != 1 and get_method(spec["_target_"]) is not cmaes_refiner:
+        raise ValueError(f"optimizer method {name!r} starts from one x0, got start candidates of shape {x0.shape} "
+                         f"(model.start_candidates > 1 is for CMA-ES)")
     # the configured options through instantiate (a functools.partial of the target); the given ones, arrays
     # included (OmegaConf, which instantiate uses, holds no arrays), at the call
     refiner = instantiate({k: v for k, v in spec.items() if k not in options})

@@ -7,8 +7,9 @@ from typing import Any, Mapping
 
 from ..config import cmaes_from_cfg, problem_spec_from_cfg, workspace_from_cfg
 from ..errors import ConfigError
-from ..learn.config import START_KINDS
+from ..learn.config import START_KINDS, WarmStartConfig
 from ..schema import validate_config
+from ..strict import from_mapping
 from .comparisons import ABLATIONS, BASELINES
 from .settings import setting_of
 
@@ -69,6 +70,7 @@ def check_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
         raise ConfigError(f"success.max_direction_error_deg must be positive, got {success['max_direction_error_deg']}")
     scene = problem_spec_from_cfg(cfg).scene  # each constructor names its bad value
     cmaes_from_cfg(cfg)
+    from_mapping(WarmStartConfig, cfg["model"], "model")  # names a bad model.* value (e.g. its start)
     ws = workspace_from_cfg(cfg)
     # the nearest point of the box must be within the robot's length of the base
     (x0, x1), (z0, z1) = ws.x_range_m, ws.z_range_m

@@ -44,14 +44,16 @@ def refine_job(spec: ProblemSpec, condition: dict, budget: int, seed: int, stop_
     """One refiner (default CMA-ES) on one condition from ``x0``; returns its record.
 
     ``spec`` is the run's typed problem config (:func:`spirob_olr.config.problem_spec_from_cfg`, built once
-    by the caller); the job parses no config. ``x0`` ((24,) raw p) defaults to the neutral start. ``method``
+    by the caller); the job parses no config. ``x0`` ((24,) raw p, or (k, 24) start candidates for CMA-ES, best
+    first) defaults to the neutral start. ``method``
     names a refiner of ``spec.refiners`` (conf/refiner); every method gets the same start, budget (rollouts)
     and initial scale (``spec.sigma0``) and, where it batches, the same population size (its spec
     interpolates ``optimizer.popsize``); ``method_options`` are run-time options (e.g. WS-CMA-ES's source
     solutions). ``cost_overrides`` replace objective weights (the ablations). ``nthread`` (MuJoCo threads
     per rollout batch, ``parallel.nthread``) has no effect on the result. The record holds the condition,
     the kept p (first success when stopping there, else the best found) and the best p, the start point's
-    outcome (for a warm start: the NN prediction executed directly), evaluations, evaluations to first
+    outcome (for a warm start: the start executed directly; of k candidates: any of them, and the first alone),
+    evaluations, evaluations to first
     success and wall time (s).
     """
     if cost_overrides:
@@ -87,6 +89,8 @@ def refine_job(spec: ProblemSpec, condition: dict, budget: int, seed: int, stop_
         "start_p": x_start.tolist(),
         "start_cost": res.start_cost,
         "start_success": res.start_success,
+        "first_start_success": res.first_start_success,
+        "start_candidates": 1 if x_start.ndim == 1 else len(x_start),
         "best_outcome": res.best_outcome,
         "outcome": {"success": bool(success), "release_speed_mps": float(kept.release_speed_mps[0]),
                     "direction_error_deg": float(kept.direction_error_deg[0]),

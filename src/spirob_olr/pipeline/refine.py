@@ -24,7 +24,8 @@ def refine_conditions(cfg: Mapping[str, Any], spec: ProblemSpec, conditions: Seq
                       cost_overrides: Optional[Mapping[str, Any]] = None,
                       on_record: Optional[Callable[[dict], None]] = None, method: str = "cmaes",
                       method_options: Optional[Mapping[str, Any]] = None) -> list[dict]:
-    """Refine every condition of ``setting`` from its start ``starts[i]`` ((n, 24) raw p; the warm start).
+    """Refine every condition of ``setting`` from its start ``starts[i]`` ((n, 24) raw p, the warm start; or n
+    arrays (k_i, 24) of start candidates, best first, which CMA-ES rolls out as its first batch).
 
     ``spec`` is the run's problem config (:func:`~spirob_olr.config.problem_spec_from_cfg` of ``cfg``, built
     by the caller); ``cfg`` gives the profile, seed and parallel settings.
@@ -58,7 +59,8 @@ def refine_seed(cfg: Mapping[str, Any], setting: str, condition_id: str) -> int:
 
 def refine_summary(records: Sequence[dict]) -> dict[str, Any]:
     """Deterministic metrics: refined success, evaluations to success, and the start alone (``nn_direct_*``:
-    the warm start executed directly, whichever ``model.start`` it is)."""
+    the warm start executed directly, whichever ``model.start`` it is: any of its candidates; ``_first``: the
+    first candidate alone)."""
     n = len(records)
     wins = np.array([r["evals_to_success"] for r in records if r["success"]], dtype=float)
     direct = np.array([r["start_success"] for r in records], dtype=bool)
@@ -70,6 +72,7 @@ def refine_summary(records: Sequence[dict]) -> dict[str, Any]:
         "p90_evals_to_success": float(np.percentile(wins, 90)) if len(wins) else None,
         "nn_direct_successes": int(direct.sum()),
         "nn_direct_success_rate": float(direct.mean()) if n else 0.0,
+        "nn_direct_first_successes": int(sum(r["first_start_success"] for r in records)),
         "nn_direct_mean_cost": float(np.mean([r["start_cost"] for r in records])),
         "refined_mean_best_cost": float(np.mean([r["best_cost"] for r in records])),
         **_release_summary(records),

@@ -26,6 +26,23 @@ PAPER = {
 START_LABELS = {"mlp": "the NN prediction (the paper's MLP)", "nearest": "the nearest expert",
                 "nearest_mirror": "the nearest expert or its mirror image", "neutral": "the neutral start"}
 """How the reports name each warm start (``model.start``) of refine_eval and the cost ablations."""
+PLURAL_LABELS = {"nearest": "the {k} nearest experts", "nearest_mirror": "the {k} nearest experts or mirror images"}
+
+
+def start_label(start: str, candidates: int = 1) -> str:
+    """The name of warm start ``start`` proposing ``candidates`` starts (``model.start_candidates``)."""
+    if candidates == 1:
+        return START_LABELS[start]
+    return PLURAL_LABELS[start].format(k=candidates) + " (CMA-ES's first batch)"
+
+
+def _direct_text(refine: Mapping[str, Any], candidates: int) -> str:
+    """How often the start alone succeeded; of several candidates, also the first (nearest) alone."""
+    text = f"{refine['nn_direct_successes']}/{refine['n']}"
+    if candidates > 1:
+        text += (f" by any of the {candidates} candidates ({refine['nn_direct_first_successes']}/{refine['n']} by "
+                 "the first alone)")
+    return text
 
 TRIALS = {"throw135": 1, "throw45": 2, "throw90": 3}
 """The paper's pick-and-throw trial number of each throw setting."""
@@ -73,7 +90,8 @@ def _rate(k: int, n: int) -> str:
 
 def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[str, Any],
                  warmstart: Mapping[str, Any], refine: Mapping[str, Any], timing: Mapping[str, Any],
-                 budgets: Mapping[str, int], verify_divisor: int, start: str, timestep_s: float) -> str:
+                 budgets: Mapping[str, int], verify_divisor: int, start: str, start_candidates: int,
+                 timestep_s: float) -> str:
     """The whole-body grasping report (Table I, Table II(a) CMA-ES row, rollouts to success).
 
     conditions: metrics/conditions.json; experts, refine: the grasp setting's
@@ -103,7 +121,8 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         f"Positions are sampled in the paper's workspace box where our robot can hold its body "
         f"({100 * conditions['reach_fraction_of_workspace']:.0f} % of the box, see README: Task conditions).",
         "",
-        f"## Table II(a): CMA-ES from {START_LABELS[start]}, whole-body grasping (paper: CMA-ES + NN)",
+        f"## Table II(a): CMA-ES from {start_label(start, start_candidates)}, whole-body grasping "
+        "(paper: CMA-ES + NN)",
         "",
         "| | success | training time | inference time per condition | median rollouts to success |",
         "| --- | --- | --- | --- | --- |",
@@ -112,9 +131,9 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         f"| paper | {PAPER['grasp_successes']}/{PAPER['grasp_test']} ({_pct(paper_rate)}) "
         f"| {PAPER['grasp_train_time_s']} s | {PAPER['grasp_inference_time_s']} s | {PAPER['median_rollouts_nn']} |",
         "",
-        f"- The start ({START_LABELS[start]}, `model.start`) executed directly, without refinement: "
-        f"{refine['nn_direct_successes']}/{n} "
-        f"({_pct(refine['nn_direct_success_rate'])}); mean cost {refine['nn_direct_mean_cost']:.3f} "
+        f"- The start ({start_label(start, start_candidates)}, `model.start`) executed directly, without "
+        f"refinement: {_direct_text(refine, start_candidates)} "
+        f"({_pct(refine['nn_direct_success_rate'])}); mean (best) cost {refine['nn_direct_mean_cost']:.3f} "
         f"(refined: {refine['refined_mean_best_cost']:.3f}).",
         f"- Experts (CMA-ES from the neutral start, at most {budgets['expert']} rollouts each): "
         f"{experts['successes']}/{experts['n']} kept solutions are verified successes; "
@@ -188,7 +207,7 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
                  experts: Mapping[str, Mapping[str, Any]], warmstart: Mapping[str, Any],
                  refine: Mapping[str, Mapping[str, Any]], timing: Mapping[str, Any],
                  budgets: Mapping[str, int], verify_divisor: int, speed_hinge: bool, direction_angle: bool,
-                 start: str) -> str:
+                 start: str, start_candidates: int) -> str:
     """The pick-and-throw report: Table II(b)-(d) CMA-ES rows per throw setting.
 
     settings: name -> {"direction_deg", "v_min_mps"} of the throw settings run;
@@ -214,7 +233,8 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
     for name in settings:
         c = conditions["settings"][name]
         lines.append(f"| {_setting_label(name, settings[name])} | {c['train']} | {c['test']} | 10 | 100 |")
-    lines += ["", f"## Table II(b)-(d): CMA-ES from {START_LABELS[start]}, pick-and-throw (paper: CMA-ES + NN)", "",
+    lines += ["", f"## Table II(b)-(d): CMA-ES from {start_label(start, start_candidates)}, pick-and-throw "
+              "(paper: CMA-ES + NN)", "",
               "| trial | | success | mean direction error | mean release speed | training time "
               "| inference time per condition | median rollouts to success |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
@@ -236,12 +256,13 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
     lines += ["", "Notes:", ""]
     for name in settings:
         r, e = refine[name], experts[name]
-        lines.append(f"- {name}: the start executed directly {r['nn_direct_successes']}/{r['n']}; "
+        lines.append(f"- {name}: the start executed directly {_direct_text(r, start_candidates)}; "
                      f"{r.get('n_released', 0)}/{r['n']} kept solutions release the object; experts "
                      f"{e['successes']}/{e['n']} kept solutions succeed.")
     lines += [
         f"- Budgets: experts at most {budgets['expert']} rollouts from the neutral start, refinement "
-        f"{budgets['refine']} rollouts from {START_LABELS[start]} (`model.start`, which counts as the first), "
+        f"{budgets['refine']} rollouts from {start_label(start, start_candidates)} (`model.start`, which counts "
+        "as the first rollouts), "
         "stop at the first "
         "success. Direction error and speed are those of the kept solution (first success, else the best "
         "found), averaged over the trials with a release.",
@@ -304,13 +325,13 @@ ABLATION_LABELS = {"mlp_start": "CMA-ES + NN (the paper's proposed method)", "no
 COST_ABLATIONS = ("no_wrap", "no_gap")  # they change the cost and keep the start profile.ablations.cost_start
 
 
-def _proposed_label(start: str) -> str:
-    return f"CMA-ES from {START_LABELS[start].removeprefix('the ')} (ours, `model.start`)"
+def _proposed_label(start: str, candidates: int) -> str:
+    return f"CMA-ES from {start_label(start, candidates).removeprefix('the ')} (ours, `model.start`)"
 
 
 def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[str, Any]]],
                        table3: Mapping[str, Mapping[str, Any]], budgets: Mapping[str, int],
-                       train_time_s: Optional[float], start: str, cost_start: str) -> str:
+                       train_time_s: Optional[float], start: str, start_candidates: int, cost_start: str) -> str:
     """Tables II (every refiner, per setting) and III (grasp ablations), ours beside the paper's.
 
     table2: setting -> method -> {**refine_summary, **timing_summary} on the
@@ -323,7 +344,8 @@ def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[s
         "# Refiner baselines and ablations",
         "",
         f"Generated by the `report` stage (profile **{profile}**); do not edit by hand. Our refinement starts "
-        f"from {START_LABELS[start]} (`model.start`), the cost ablations from {START_LABELS[cost_start]} "
+        f"from {start_label(start, start_candidates)} (`model.start`), the cost ablations from "
+        f"{START_LABELS[cost_start]} "
         "(`profile.ablations.cost_start`); the baselines start, as in the paper, "
         "from the NN prediction (nearest expert for `CMA-ES + nearest expert`). All have the same budget, counted "
         "the same way (the start is rollout 1), the same initial scale (sigma0 in unit-box coordinates) and "
@@ -343,7 +365,8 @@ def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[s
                   "| --- " * (8 if is_throw else 6) + "|"]
         for method, m in methods.items():
             paper = PAPER_TABLE_II.get(setting, {}).get("cmaes" if method == "mlp_cmaes" else method)
-            label = _proposed_label(start) if method == "cmaes" else METHOD_LABELS.get(method, method)
+            label = (_proposed_label(start, start_candidates) if method == "cmaes"
+                     else METHOD_LABELS.get(method, method))
             ours = [label, _rate(m['successes'], m['n'])]
             if is_throw:
                 ours.append(_num(m.get("mean_direction_error_deg"), "{:.1f} deg"))
@@ -366,7 +389,7 @@ def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[s
                   "| paper: success | paper: computation time |", "| --- | --- | --- | --- | --- | --- |"]
         for name, m in table3.items():
             paper = PAPER_TABLE_III.get(name)
-            label = _proposed_label(start) if name == "cmaes" else ABLATION_LABELS.get(name, name)
+            label = _proposed_label(start, start_candidates) if name == "cmaes" else ABLATION_LABELS.get(name, name)
             if name in COST_ABLATIONS:
                 label += f", from {START_LABELS[cost_start].removeprefix('the ')}"
             lines.append(f"| {label} | {_rate(m['successes'], m['n'])} "

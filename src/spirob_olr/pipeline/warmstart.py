@@ -9,6 +9,7 @@ expert pairs it was trained on (``training_pairs.json``, written by
     from spirob_olr.pipeline.warmstart import load_warm_start
     ws = load_warm_start("models/warmstart")
     p0 = ws.propose(conditions, "nearest")          # (n, 24) raw p, one start per condition
+    c0 = ws.candidates(conditions, "nearest_mirror", 8)  # n arrays (k_i, 24): the 8 nearest, refined as a first batch
     # then refine from p0, e.g. pipeline.refine.refine_conditions(cfg, spec, conditions, p0, out_dir, setting)
 
 Kinds: ``mlp`` the paper's f_theta(xi) (Eq. nn_predict); ``nearest`` the kept
@@ -38,7 +39,7 @@ from ..actuation import PARAM_DIM, neutral_p
 from ..conditions import XI_DIM, TaskCondition
 from ..learn.config import START_KINDS
 from ..learn.model import WEIGHTS_FILE, WarmStartModel
-from ..learn.nearest import TAU_COLUMN, nearest_expert
+from ..learn.nearest import TAU_COLUMN, nearest_experts
 
 __all__ = ["PAIRS_FILE", "WarmStart", "load_warm_start", "save_training_pairs", "training_records",
            "as_xi"]
@@ -94,14 +95,33 @@ class WarmStart:
             if self.model is None:
                 raise ValueError("warm start 'mlp' needs the trained model, and this WarmStart has none")
             return self.model.predict(xi)
+        return np.stack([c[0] for c in self.candidates(xi, kind, 1)])
+
+    def candidates(self, conditions: Queries, kind: str, k: int) -> list[np.ndarray]:
+        """For each condition, a (k_i, 24) array of raw start p, best first (refined as one first batch).
+
+        The nearest kinds give the ``k`` nearest experts (k_i = min(k, the task's experts); the neutral p alone
+        for a task without any); ``mlp`` and ``neutral`` propose one start, so they take k = 1 only.
+        """
+        if kind not in START_KINDS:
+            raise ValueError(f"unknown warm start {kind!r}; known: {list(START_KINDS)}")
+        if int(k) != k or k < 1:
+            raise ValueError(f"the number of start candidates must be an integer >= 1, got {k!r}")
+        xi = as_xi(conditions)
+        if kind in ("mlp", "neutral"):
+            if k != 1:
+                raise ValueError(f"warm start {kind!r} proposes one start per condition, got k={k}")
+            return [p[None] for p in self.propose(xi, kind)]
         if not len(self.xi_train):
             raise ValueError(f"warm start {kind!r} needs the training pairs ({PAIRS_FILE} in the model directory, "
                              f"or records passed to load_warm_start), and this WarmStart has none")
-        starts = np.tile(neutral_p(), (len(xi), 1))
-        known = np.isin(xi[:, TAU_COLUMN], self.xi_train[:, TAU_COLUMN])  # a task without experts: neutral
-        if known.any():
-            starts[known] = nearest_expert(self.xi_train, self.p_train, xi[known], mirror=kind == "nearest_mirror")
-        return starts
+        out = [neutral_p()[None] for _ in range(len(xi))]
+        known = np.flatnonzero(np.isin(xi[:, TAU_COLUMN], self.xi_train[:, TAU_COLUMN]))  # others: neutral
+        if known.size:
+            found = nearest_experts(self.xi_train, self.p_train, xi[known], k, mirror=kind == "nearest_mirror")
+            for i, starts in zip(known, found):
+                out[i] = starts
+        return out
 
 
 def training_records(records: Sequence[dict], successes_only: bool) -> list[dict]:
