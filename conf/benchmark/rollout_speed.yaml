@@ -6,7 +6,7 @@ defaults:
   - _self_
 
 benchmark:
-  batch: 16                        # random p per batch of rollouts
-  repeats: 3                       # timings per measurement, the best one kept
+  batches: [16, 32]                # random p per batch: the CMA-ES population, and after an IPOP restart (baseline: the first)
+  repeats: 5                       # interleaved repeats per row; medians and min-max ranges reported
   threads: 2                       # threads of the parallel-efficiency measurement (the target's 2 cores)
   report_dir: reports/benchmarks   # rollout_speed.{md,json} go here (relative: to the repository root)

@@ -248,10 +248,10 @@ class RolloutEngine:
         expected_time = dt * np.arange(1, nstep + 1)
         finite = np.isfinite(state).all(axis=(1, 2)) & np.isfinite(sensor).all(axis=(1, 2))
         time_ok = np.abs(state[:, :, 0] - expected_time).max(axis=1) < 0.5 * dt
-        with np.errstate(invalid="ignore"):
-            bounded = (np.abs(np.nan_to_num(body, nan=np.inf)).max(axis=(1, 2, 3)) < DIVERGENCE_EXTENT_M) & (
-                np.abs(np.nan_to_num(obj_pos, nan=np.inf)).max(axis=(1, 2)) < DIVERGENCE_EXTENT_M
-            ) & (np.abs(np.nan_to_num(obj_vel, nan=np.inf)).max(axis=(1, 2)) < DIVERGENCE_SPEED_MPS)
+        # NaN compares False, so a NaN sample fails the bound; no nan_to_num copies (serial work on every batch)
+        bounded = ((np.abs(body) < DIVERGENCE_EXTENT_M).all(axis=(1, 2, 3))
+                   & (np.abs(obj_pos) < DIVERGENCE_EXTENT_M).all(axis=(1, 2))
+                   & (np.abs(obj_vel) < DIVERGENCE_SPEED_MPS).all(axis=(1, 2)))
         diverged = ~(finite & time_ok & bounded)
         return Trajectory(
             times=dt * np.arange(nstep),
