@@ -155,6 +155,7 @@ def test_zero_order_hold_holds_each_command_for_its_period():
 
 @pytest.mark.parametrize("bad, match", [({"export": {"max_rate_mm_s": -1}}, "max_rate_mm_s"),
                                         ({"camera": {"width_px": 300}}, "width_px"),
+                                        ({"camera": {"post_roll_s": -0.5}}, "hardware.camera.post_roll_s"),
                                         ({"backend": "ros"}, "backend"),
                                         ({"dynamixel": {"ids": [1, 1]}}, "ids"),
                                         ({"tracker": {"fps": 3}}, "tracker.fps")])
@@ -415,6 +416,48 @@ def test_the_twin_executes_the_file_like_the_replay(engine):
     direct = reverify(_problem(engine, cond), times, mm, STROKE, traj=twin.traj)
     assert direct == replay
     assert twin.traj.tip.shape[1] == 750  # 150 commands x 5 physics steps
+
+
+def test_the_post_roll_is_only_filmed_the_verdict_is_the_files(engine, tmp_path):
+    """With a post-roll the twin films on after the file, the motors holding its last command, but the
+    rollout the verdict judges is the file's, bit for bit: the same re-verification with or without it, and
+    as the file's replay. Slow motors (60 mm/s behind the 80 mm/s ramp), still moving when the file ends,
+    keep going to its last command and hold it."""
+    import dataclasses
+
+    from spirob_olr.actuation import MotorSpec
+    from spirob_olr.hardware.spec import CameraSpec
+
+    times, mm = _ramp_file(150, top=200.0)
+    motor = MotorSpec(command_rate_hz=100.0, rate_limit_mm_s=60.0, stroke_mm=STROKE, start_limit=1.0)
+    problem = dataclasses.replace(_problem(engine, TaskCondition.grasp(*PROBE_OBJECT)), motor=motor)
+    twins = {}
+    for post in (0.0, 1.0):
+        cam = CameraSpec(width_px=64, height_px=64, post_roll_s=post)
+        driver = SimTwinDriver(engine, PROBE_OBJECT, STROKE, 80.0, 100.0, camera=cam,
+                               video_path=tmp_path / f"post{post:g}.mp4", video_fps=10.0, motor=motor)
+        log, twins[post] = execute_trial(driver, times, mm, VirtualClock(), "t")
+        assert log.n_limited == 0
+    cut, rolled = twins[0.0], twins[1.0]
+    for f in dataclasses.fields(cut.traj):
+        np.testing.assert_array_equal(getattr(rolled.traj, f.name), getattr(cut.traj, f.name))
+    verdicts = [reverify(problem, times, mm, STROKE, traj=t.traj) for t in (cut, rolled)]
+    assert verdicts[0] == verdicts[1] == reverify(problem, times, mm, STROKE)
+    assert cut.post_roll is None and cut.states.shape[0] == 750
+    assert rolled.states.shape[0] == rolled.commands.shape[0] == 750 + 500  # 1 s of 2 ms steps
+    np.testing.assert_array_equal(rolled.commands[:750], cut.commands)
+    last = mm[-1] / STROKE
+    assert cut.commands[-1, 0] < last[0] - 0.05  # the left motor is behind when the file ends ...
+    np.testing.assert_allclose(rolled.commands[-250:], np.tile(last, (250, 1)))  # ... then reach it and hold
+    filmed = rolled.filmed()
+    assert filmed.times.size == 1250 and not filmed.diverged.any()
+    np.testing.assert_array_equal(filmed.tip[0, :750], cut.traj.tip[0])
+    np.testing.assert_array_equal(filmed.tip[0, 750:], rolled.post_roll.tip[0])
+    # the first post-roll sample continues the file's last one (2 ms on), not a jump
+    assert np.linalg.norm(filmed.tip[0, 750] - filmed.tip[0, 749]) < 2e-3
+    with pytest.raises(DriverError, match="post_roll_s"):
+        SimTwinDriver(engine, PROBE_OBJECT, STROKE, 80.0, 100.0, post_roll_s=-1.0)
+    assert SimTwinDriver(engine, PROBE_OBJECT, STROKE, 80.0, 100.0, post_roll_s=1.0).post_roll_s == 0.0  # no camera
 
 
 # ---------------------------------------------------------------- Dynamixel through the SDK on a pty

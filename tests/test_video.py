@@ -4,6 +4,7 @@ Nothing here is skipped when rendering is unavailable: a missing EGL/OSMesa
 is a failure with the install hint in the message.
 """
 
+import dataclasses
 import math
 import os
 
@@ -13,6 +14,9 @@ import pytest
 
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.hardware.calibration import calibrate_grid
+from spirob_olr.hardware.drivers import SimTwinDriver, VirtualClock
+from spirob_olr.hardware.protocol import compare_to_truth
+from spirob_olr.hardware.runner import execute_trial
 from spirob_olr.hardware.spec import CameraSpec, HardwareError, TrackerSpec
 from spirob_olr.hardware.tracking import observe_frame
 from spirob_olr.hardware.video_eval import estimate_release, evaluate_frames, evaluate_video
@@ -133,6 +137,67 @@ def test_the_release_velocity_from_the_video_matches_the_simulator(engine, tmp_p
     assert np.nanmean(err) < 1e-3 and np.isfinite(err).mean() > 0.9
     slow = TaskCondition.throw(-0.08, 0.35, direction, 3.0)  # faster than it went: the video says fail
     assert not evaluate_video(path, slow, CAM, TRACKER, GraspSuccessSpec(), 5.0, 0.015).success
+
+
+def _strike_file(engine, n=120):
+    """The strike as a 100 Hz command file (times (n,) s, displacement (n, 2) mm of the 320 mm stroke)."""
+    times = np.arange(n) / 100.0
+    return times, np.stack([320.0 * 0.9 * np.clip((times - 0.1) / 0.3, 0, 1), 0 * times], axis=-1)
+
+
+def _execute(engine, times, mm, object_xz, tmp_path, post_roll_s, fps):
+    """The file executed on the twin (ideal motors, no rate limit) and filmed at ``fps`` with a post-roll."""
+    cam = dataclasses.replace(CAM, post_roll_s=post_roll_s)
+    driver = SimTwinDriver(engine, object_xz, 320.0, 1e6, 100.0, camera=cam,
+                           video_path=tmp_path / f"post{post_roll_s:g}.mp4", video_fps=fps)
+    return execute_trial(driver, times, mm, VirtualClock(), "t")[1]
+
+
+def test_a_release_at_the_end_of_the_file_is_filmed_in_the_post_roll(engine, tmp_path):
+    """A file that ends 0.02 s after the release (issue 20): filmed only while the file lasts, the object is
+    still touching the robot in the last frame (25 fps); with the post-roll (the motors hold the last
+    command) the video shows the slide and measures the simulator's release. The file's rollout, and so the
+    simulator's verdict on it, is the same with and without the post-roll."""
+    xz = (-0.08, 0.35)
+    times, mm = _strike_file(engine)
+    driver = SimTwinDriver(engine, xz, 320.0, 1e6, 100.0)
+    _, long = execute_trial(driver, times, mm, VirtualClock(), "t")
+    _, t_plus = find_release(long.traj.contact)
+    t_rel = long.traj.times[t_plus[0]]
+    n = int(math.ceil((t_rel + 0.02) * 100))  # the rollout is causal: a shorter file releases at the same step
+    v_sim = long.traj.object_vel[0, t_plus[0]]
+    direction = math.degrees(math.atan2(v_sim[1], v_sim[0]))
+    cond = TaskCondition.throw(*xz, direction, 1.0)
+    judged = {}
+    for post in (0.0, 1.0):
+        twin = _execute(engine, times[:n], mm[:n], xz, tmp_path, post, 25.0)
+        judged[post] = twin, evaluate_video(twin.video_path, cond, CAM, TRACKER, GraspSuccessSpec(), 5.0, 0.015,
+                                            0.3 * 9.81, 0.5)
+    (cut, ev_cut), (rolled, ev) = judged[0.0], judged[1.0]
+    assert cut.post_roll is None and not ev_cut.success and "not filmed" in ev_cut.reason
+    assert ev.success, ev.reason
+    v = np.asarray(ev.velocity_mps)
+    assert np.linalg.norm(v - v_sim) < 0.05 * np.linalg.norm(v_sim)
+    assert release_direction_error_deg(v[None], v_sim)[0] < 2.0
+    assert abs(ev.release_time_s - t_rel) < 0.04  # one frame
+    for name in ("object_pos", "object_vel", "unit_contact", "tip", "commands"):
+        np.testing.assert_array_equal(getattr(rolled.traj, name), getattr(cut.traj, name))
+    assert len(rolled.states) == len(rolled.traj.times) + 500  # 1 s of 2 ms steps
+    assert not rolled.post_roll.contact.any()  # the motors hold: the robot does not touch it again
+    truth = compare_to_truth(ev, rolled.filmed(), engine.timestep, True, None)
+    assert truth["release_found_sim"] and truth["tracking_error_mm"]["n_frames"] == ev.times_s.size
+    assert truth["tracking_error_mm"]["median"] < 1.0 and truth["velocity_error_mps"] < 0.1
+
+
+def test_a_grasp_stays_held_through_the_post_roll(engine, tmp_path):
+    """The grasp judge looks at the video's last grasp_hold_s, now all in the post-roll: the motors hold
+    the last command, so the object is still held and enclosed there."""
+    times = np.arange(250) / 100.0
+    mm = np.column_stack([320.0 * np.clip(times / 2.0, 0, 1), 0 * times])  # the probe curl, as a file
+    twin = _execute(engine, times, mm, PROBE_OBJECT, tmp_path, 1.0, 10.0)
+    ev = evaluate_video(twin.video_path, TaskCondition.grasp(*PROBE_OBJECT), CAM, TRACKER, GraspSuccessSpec(),
+                        5.0, 0.015)
+    assert ev.times_s[-1] > times[-1] + 0.9 and (ev.success, ev.reason) == (True, "ok")
 
 
 def test_a_held_object_is_a_grasp_in_the_video_and_a_far_one_is_not(engine, renderer):

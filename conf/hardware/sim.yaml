@@ -29,6 +29,10 @@ camera:               # the twin's overhead camera (the MJCF "overhead" camera) 
   height_px: 320
   fps: 100.0              # validation clips (unscaled rollouts, fast releases) and `spirob-olr render`
   execution_fps: 25.0     # executions of exported trials (they last tens of seconds to minutes)
+  post_roll_s: 1.0        # executions are filmed on after the file's last command, motors holding it (the video
+                          # only: the verdict is the file's). A released object slides v / (mu g) to rest: 0.07-0.34 s
+                          # at 0.2-1 m/s with mu = object.table_friction = 0.3; 1 s adds rest frames (the judge works
+                          # back from the rest) and the robot settling on its held command
   grid_spacing_m: 0.02
   grid_line_width_m: 0.0015
   height_m: 1.3075        # above the table surface

@@ -267,6 +267,7 @@ class HardwareCameraSchema:
     height_px: int = MISSING
     fps: float = MISSING
     execution_fps: float = MISSING
+    post_roll_s: float = MISSING
     grid_spacing_m: float = MISSING
     grid_line_width_m: float = MISSING
     height_m: float = MISSING

@@ -152,13 +152,37 @@ class MotorDriver(ABC):
 
 @dataclass
 class TwinResult:
-    """What the twin produced: the rollout (Trajectory, batch of one), per-step physics states
-    (nstep, nstate), the commands u (nstep, 2) it ran, and the video path (None without a camera)."""
+    """What the twin produced.
+
+    traj: the rollout of the file alone (Trajectory, batch of one): what the
+    simulator's verdict judges; post_roll: the rollout after the file's
+    last command, motors holding it, started from ``traj.final_state``
+    (its times restart at 0; None without a post-roll); states: per-step
+    physics states (nstep, nstate) of both, as filmed; commands: the
+    normalized cable positions u (nstep, 2) of both; video_path: the video
+    (None without a camera); timestep_s: the physics step (s).
+    """
 
     traj: object
     states: np.ndarray
     commands: np.ndarray
     video_path: Optional[Path]
+    post_roll: Optional[object] = None
+    timestep_s: Optional[float] = None
+
+    def filmed(self):
+        """The Trajectory (batch of one) of what the video shows: the file, then the post-roll, on one time axis."""
+        return self.traj if self.post_roll is None else _concat(self.traj, self.post_roll, self.timestep_s)
+
+
+def _concat(a, b, dt: float):
+    """Trajectory ``a`` continued by ``b`` (started from ``a.final_state``: b's step 0 is a's step n)."""
+    from ..sim.engine import Trajectory
+
+    fields = {k: np.concatenate([getattr(a, k), getattr(b, k)], axis=1) for k in
+              ("commands", "tip", "body", "object_pos", "object_vel", "unit_contact", "joint_angle", "tendon_force")}
+    return Trajectory(times=dt * np.arange(len(a.times) + len(b.times)), diverged=a.diverged | b.diverged,
+                      final_state=b.final_state, **fields)
 
 
 class SimTwinDriver(MotorDriver):
@@ -172,14 +196,16 @@ class SimTwinDriver(MotorDriver):
     obstacle: optional ObstacleSpec; camera: CameraSpec or None for no video;
     video_path: where to write it; video_fps: its frame rate (default the
     camera's ``execution_fps``); motor: the MotorSpec of the simulated
-    motors (None: ideal motors at the held command).
+    motors (None: ideal motors at the held command); post_roll_s: how long
+    it films on after the last command, the motors holding it (default
+    the camera's ``post_roll_s``; no post-roll without a camera).
     """
 
     name = "sim"
 
     def __init__(self, engine, object_xz, stroke_mm: float, max_rate_mm_s: float, rate_hz: float,
                  obstacle=None, camera: Optional[CameraSpec] = None, video_path: Optional[Path] = None,
-                 video_fps: Optional[float] = None, motor=None):
+                 video_fps: Optional[float] = None, motor=None, post_roll_s: Optional[float] = None):
         super().__init__(stroke_mm, max_rate_mm_s, rate_hz)
         if camera is not None and video_path is None:
             raise DriverError("the twin's camera needs a video_path")
@@ -187,6 +213,11 @@ class SimTwinDriver(MotorDriver):
         self.camera, self.video_path = camera, (Path(video_path) if video_path is not None else None)
         self.video_fps = video_fps if video_fps is not None else (camera.execution_fps if camera else None)
         self.motor = motor  # MotorSpec: the simulated motors' hold and rate limit (None: ideal)
+        if post_roll_s is None:
+            post_roll_s = camera.post_roll_s if camera is not None else 0.0
+        if not (isinstance(post_roll_s, (int, float)) and math.isfinite(post_roll_s) and post_roll_s >= 0):
+            raise DriverError(f"post_roll_s must be a number >= 0, got {post_roll_s!r}")
+        self.post_roll_s = float(post_roll_s) if camera is not None else 0.0  # only the video needs it
         self.sent: list[np.ndarray] = []
 
     def _open(self) -> None:
@@ -199,23 +230,39 @@ class SimTwinDriver(MotorDriver):
         pass
 
     def finish(self) -> TwinResult:
-        """Simulate the commands sent so far and film them."""
+        """Simulate the commands sent so far, then the post-roll, and film both."""
         from .export import zoh_commands
 
         if not self.sent:
             raise DriverError("the twin has no commands to execute")
         mm = np.array(self.sent)
         times = np.arange(len(mm)) / self.rate_hz
-        u = zoh_commands(times, mm, self.stroke_mm, self.engine.timestep, duration_s=len(mm) / self.rate_hz,
-                         motor=self.motor)
+        duration = len(mm) / self.rate_hz
+        dt = self.engine.timestep
+        u = zoh_commands(times, mm, self.stroke_mm, dt, duration_s=duration, motor=self.motor)
         traj, states = self.engine.run_with_states(u[None], self.object_xz, self.obstacle)
+        states, commands, post = states[0], u, None
+        if self.post_roll_s > 0:
+            # the motors hold the last setpoint (a rate-limited one still moving keeps going to it): the file
+            # with its last command repeated; the hold is causal, so its first len(u) steps are u itself
+            n_hold = int(math.ceil(self.post_roll_s * self.rate_hz)) + 1
+            held = np.vstack([mm, np.repeat(mm[-1:], n_hold, axis=0)])
+            u_all = zoh_commands(np.arange(len(held)) / self.rate_hz, held, self.stroke_mm, dt,
+                                 duration_s=duration + self.post_roll_s, motor=self.motor)
+            if len(u_all) > len(u):
+                # a second rollout from the file's final state (the solver's warm start restarts, as for the
+                # retention test's continuation): the file's own rollout, the verdict's, is untouched
+                post, post_states = self.engine.run_with_states(u_all[None, len(u):], obstacle=self.obstacle,
+                                                                initial_state=traj.final_state)
+                states = np.concatenate([states, post_states[0]])
+                commands = u_all
         path = None
         if self.camera is not None:
             from ..viz.video import render_states
 
-            path = render_states(self.engine, states[0], self.video_path, self.camera, obstacle=self.obstacle,
+            path = render_states(self.engine, states, self.video_path, self.camera, obstacle=self.obstacle,
                                  fps=self.video_fps)
-        return TwinResult(traj=traj, states=states[0], commands=u, video_path=path)
+        return TwinResult(traj=traj, states=states, commands=commands, video_path=path, post_roll=post, timestep_s=dt)
 
 
 def _signed32(value: int) -> int:

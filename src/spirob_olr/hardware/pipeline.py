@@ -32,6 +32,7 @@ def hardware_summary(cfg: Mapping[str, Any]) -> dict:
             "rate_hz": hw.export.rate_hz, "max_rate_mm_s": hw.export.max_rate_mm_s, "settle_s": hw.export.settle_s,
             "stroke_mm": float(cfg["robot"]["stroke_mm"]), "n_grasp": hw.trials.n_grasp,
             "n_throw": hw.trials.n_throw_per_direction, "fps": cam.fps, "execution_fps": cam.execution_fps,
+            "post_roll_s": cam.post_roll_s,
             "camera": f"{cam.width_px}x{cam.height_px} px, grid {1000 * cam.grid_spacing_m:g} mm",
             "videos_kept_per_setting": hw.video.keep_per_setting}
 

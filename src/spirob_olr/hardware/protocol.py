@@ -6,10 +6,13 @@ joblib). For a trial it
 1. exports p to a 100 Hz, rate-limited file (:mod:`.export`);
 2. executes the file on the twin through the runner and its safety layer
    (:class:`~.drivers.SimTwinDriver`, virtual clock), filming it at the
-   camera's ``execution_fps``;
+   camera's ``execution_fps`` and for ``post_roll_s`` after the file's
+   last command (the motors holding it: a release at the end of the file
+   is filmed sliding to rest);
 3. re-verifies the executed rollout with the pipeline's success tests
-   (:mod:`.verify`), and, for comparison, the same p sent at 100 Hz without
-   the rate limit (``sim_unlimited_rate``);
+   (:mod:`.verify`) over the file's duration (the post-roll is only
+   filmed), and, for comparison, the same p sent at 100 Hz without the
+   rate limit (``sim_unlimited_rate``);
 4. evaluates the video (:mod:`.video_eval`) and compares it with the
    twin's ground truth (object track, release, velocity, verdict);
 5. films and evaluates a validation clip: the unscaled rollout of p as the
@@ -164,7 +167,8 @@ def run_trial(spec: ProblemSpec, hw: HardwareConfig, trial: Trial, export_dir: s
     t0 = time.perf_counter()
     est = _evaluate(twin.video_path, trial.condition, spec, hw)
     write_json_atomic(out_dir / "evaluation.json", est.to_dict(tracks=True))
-    truth = compare_to_truth(est, twin.traj, engine.timestep, sim["success_coarse"], sim["direction_error_deg"])
+    # the ground truth of what was filmed (file and post-roll); the verdict it is compared with is the file's
+    truth = compare_to_truth(est, twin.filmed(), engine.timestep, sim["success_coarse"], sim["direction_error_deg"])
     keep = hw.video.keeps(trial.index)
     video = _kept_video(twin.video_path, keep, trial.trial_id)
     timing["evaluate_s"] = time.perf_counter() - t0
@@ -174,7 +178,8 @@ def run_trial(spec: ProblemSpec, hw: HardwareConfig, trial: Trial, export_dir: s
               "source": trial.source, "obstacle": trial.obstacle, "export": entry,
               "execution": {"backend": log.backend, "completed": log.completed, "n_commands": len(log.sent_mm),
                             "n_limited": log.n_limited, "video": video,
-                            "log": f"{trial.trial_id}/log.json", "fps": est.fps},
+                            "log": f"{trial.trial_id}/log.json", "fps": est.fps,
+                            "post_roll_s": driver.post_roll_s},
               "sim": sim, "sim_unlimited_rate": sim_unlimited, "video": est.to_dict(), "truth": truth}
     if clip:
         t0 = time.perf_counter()

@@ -238,8 +238,9 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
               "corrected), release = the start of the object's final free slide, worked back from where it comes "
               "to rest (per-axis friction fit; the twin's table friction bounds the deceleration), release velocity "
               "= the slide's velocity there. Executions: the exported trials as filmed at "
-              f"{hw_summary['execution_fps']:g} fps; clips: the unscaled refined rollouts at {hw_summary['fps']:g} "
-              "fps (fast releases).", "",
+              f"{hw_summary['execution_fps']:g} fps and for {hw_summary['post_roll_s']:g} s after the file's last "
+              "command, the motors holding it (the simulator's verdict is the file's); clips: the unscaled refined "
+              f"rollouts at {hw_summary['fps']:g} fps (fast releases).", "",
               "| | executions | clips |", "| --- | --- | --- |"]
     ea, ca = metrics["estimator_on_executions"], metrics["estimator_on_clips"]
 

@@ -78,8 +78,9 @@ def execute_trial(driver: MotorDriver, times_s, displacement_mm, clock: Clock, t
     """Send every command of a trial at its time; returns (ExecutionLog, twin result or None).
 
     times_s: (n,) = k / driver.rate_hz; displacement_mm: (n, 2). For the
-    twin (SimTwinDriver) the trial is simulated and filmed after the last
-    command, before the return to slack, and its TwinResult comes back.
+    twin (SimTwinDriver) the trial is simulated and filmed (with its
+    post-roll) after the last command, before the return to slack, and its
+    TwinResult comes back.
     """
     times = np.asarray(times_s, dtype=float)
     mm = np.asarray(displacement_mm, dtype=float)

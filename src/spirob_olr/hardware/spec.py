@@ -129,7 +129,11 @@ class CameraSpec:
     validation on unscaled rollouts, ``spirob-olr render``); execution_fps:
     its frame rate for executions of exported trials (rate-limited trials
     last tens of seconds to minutes; frames cost ~15 ms each here);
-    grid_spacing_m: spacing of the mat's grid lines;
+    post_roll_s: how long the twin keeps simulating and filming an
+    execution after the file's last command, the motors holding it (a real
+    camera keeps filming after the motors stop: a release at the end of the
+    file is still seen sliding to rest); the simulator's verdict is over the
+    file alone; grid_spacing_m: spacing of the mat's grid lines;
     grid_line_width_m: their width (the twin's mat); height_m: camera height
     above the table surface (for the parallax of raised points);
     grid_node_xz_m: world (x, z) of the grid node nearest the image centre
@@ -145,6 +149,7 @@ class CameraSpec:
     height_px: int = 320
     fps: float = 100.0
     execution_fps: float = 25.0
+    post_roll_s: float = 1.0
     grid_spacing_m: float = 0.02
     grid_line_width_m: float = 0.0015
     height_m: float = 1.3075
@@ -156,6 +161,9 @@ class CameraSpec:
     def __post_init__(self) -> None:
         _positive("camera", self, "width_px", "height_px", "fps", "execution_fps", "grid_spacing_m",
                   "grid_line_width_m", "height_m")
+        if not (isinstance(self.post_roll_s, (int, float)) and math.isfinite(self.post_roll_s)
+                and self.post_roll_s >= 0):
+            raise HardwareError(f"hardware.camera.post_roll_s must be a number >= 0, got {self.post_roll_s!r}")
         for name in ("width_px", "height_px"):
             value = getattr(self, name)
             if int(value) != value or value % 16:
