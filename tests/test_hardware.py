@@ -606,3 +606,27 @@ def test_dynamixel_dry_run_touches_no_port():
     ticks = np.array(log.extra["ticks_sent"])
     assert ticks[0].tolist() == [10, 20] and ticks[-1].tolist() == [10, 20]
     assert ticks.shape[0] == len(log.sent_mm) + len(log.slack_mm)
+
+
+def test_the_cli_twin_runs_the_pipelines_motors(tmp_path, monkeypatch):
+    """`spirob-olr hardware run` on the twin simulates the motors the hardware stage does (actuation.motor)."""
+    import spirob_olr.hardware.drivers as drivers
+    from spirob_olr.cli import load_config, main
+    from spirob_olr.config import motor_from_cfg
+
+    seen = {}
+
+    class Stop(Exception):
+        pass
+
+    def capture(*args, **kwargs):
+        seen.update(kwargs)
+        raise Stop
+
+    monkeypatch.setattr(drivers, "SimTwinDriver", capture)
+    root = Path(__file__).resolve().parents[1]
+    manifest = root / "data" / "hardware" / "export" / "manifest.json"
+    with pytest.raises(Stop):
+        main(["hardware", "run", str(manifest), "--no-video", "--out", str(tmp_path)])
+    assert seen["motor"] == motor_from_cfg(load_config([], str(root / "conf")))
+    assert seen["motor"].rate_limit_mm_s == 80.0

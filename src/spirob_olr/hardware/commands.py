@@ -169,7 +169,8 @@ def cmd_hw_run(args, cfg) -> int:
         if backend == "sim":
             driver = SimTwinDriver(engine, (cond.object_x_m, cond.object_z_m), stroke, hw.export.max_rate_mm_s,
                                    hw.export.rate_hz, obstacle=cond.obstacle,
-                                   camera=None if args.no_video else hw.camera, video_path=run_dir / "video.mp4")
+                                   camera=None if args.no_video else hw.camera, video_path=run_dir / "video.mp4",
+                                   motor=spec.motor)  # the motors the pipeline's stage simulates
             clock = VirtualClock()
         else:
             driver = DynamixelDriver(hw.dynamixel, stroke, hw.export.max_rate_mm_s, hw.export.rate_hz, dry_run)
