@@ -214,8 +214,8 @@ hardware:
   n_jobs: 2
   real_video_dir: null
   trials:
-    n_grasp: 6
-    n_throw_per_direction: 3
+    n_grasp: 20
+    n_throw_per_direction: 10
     successful_only: true
   obstacle:
     fraction: 0.34

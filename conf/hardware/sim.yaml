@@ -9,8 +9,8 @@ dry_run: false        # dynamixel: open no port, send nothing, log the ticks tha
 n_jobs: 2             # trials the stage runs in parallel (processes); rendering is single-threaded
 real_video_dir: null  # a real run's videos <trial_id>.mp4: evaluated beside the twin when set
 trials:               # the first N refined records of each setting (the paper: 50 grasps, 10 per direction)
-  n_grasp: 6
-  n_throw_per_direction: 3
+  n_grasp: 20             # of the quick profile's 30 refined grasps; a trial takes about 10 s (results/hardware/timing.json)
+  n_throw_per_direction: 10   # the paper's count, capped by the quick profile's refined successes (8 tests each)
   successful_only: true   # skip records whose refinement failed in simulation
 obstacle:             # grasps with a stationary cylinder beside the target, re-refined with it in place
   fraction: 0.34      # share of the grasp trials (rounded): 2 of 6
