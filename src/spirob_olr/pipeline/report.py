@@ -40,8 +40,8 @@ def _direct_text(refine: Mapping[str, Any], candidates: int) -> str:
     """How often the start alone succeeded; of several candidates, also the first (nearest) alone."""
     text = f"{refine['nn_direct_successes']}/{refine['n']}"
     if candidates > 1:
-        text += (f" by any of the {candidates} candidates ({refine['nn_direct_first_successes']}/{refine['n']} by "
-                 "the first alone)")
+        text += (f" by any of its candidates (up to {candidates}: fewer where the task has fewer verified experts; "
+                 f"{refine['nn_direct_first_successes']}/{refine['n']} by the first alone)")
     return text
 
 TRIALS = {"throw135": 1, "throw45": 2, "throw90": 3}
