@@ -13,8 +13,8 @@ import pytest
 from hydra.utils import get_method
 
 from boxes import SHIFT, X0, Box, D
-from spirob_olr.cli import load_config
 from spirob_olr.actuation import mirror_params
+from spirob_olr.cli import load_config
 from spirob_olr.learn.nearest import nearest_expert, nearest_experts, nearest_indices
 from spirob_olr.optim import method_options, refine, refiner_spec
 from spirob_olr.problem import FunctionProblem
