@@ -326,6 +326,42 @@ def test_videos_beyond_keep_per_setting_are_evaluated_then_deleted_and_the_repor
         hardware_from_cfg({"hardware": {**cfg["hardware"], "video": {"keep_per_setting": -1}}})
 
 
+def _grasp_result(trial_id: str, refined: bool, file: bool, rerefined=None) -> dict:
+    """A minimal per-trial result of the stage: the refined rollout's verdict (the clip's) and the file's."""
+    obstacle = None if rerefined is None else {"placed": True, "rerefine_success": rerefined}
+    condition = {"object_x_m": 0.05, "object_z_m": 0.2, **({"obstacle": {}} if obstacle else {})}
+    truth = {"tracking_error_mm": None, "verdict_agrees": True}
+    return {"trial_id": trial_id, "setting": "grasp", "task": "grasp", "condition": condition,
+            "source": {"success": True}, "obstacle": obstacle,  # the source record: the obstacle-free one
+            "export": {"factor": 1.0, "duration_s": 6.0, "peak_rate_before_mm_s": 80.0},
+            "execution": {"n_limited": 0, "video": None}, "sim_unlimited_rate": {"success": False},
+            "sim": {"success": file}, "video": {"success": True, "reason": "ok"}, "truth": truth,
+            "clip": {"sim_success": refined, "video": {"success": True}, "truth": truth, "file": None}}
+
+
+def test_the_report_counts_refined_successes_of_the_executed_p_and_flags_only_export_failures():
+    """An obstacle grasp whose re-refinement found no success (its obstacle-free source record succeeded) fails
+    before export: it is not counted as refined, nor flagged as failing after export."""
+    from spirob_olr.hardware import report as hw_report
+
+    results = [_grasp_result("grasp_00", True, False), _grasp_result("grasp_01", True, True),
+               _grasp_result("grasp_02_obst", False, False, rerefined=False)]
+    metrics = hw_report.summarize(results, ["grasp"], {})
+    g = metrics["settings"]["grasp"]
+    assert (g["source_successes"], g["refined_successes"], g["sim_successes"]) == (3, 2, 1)
+    assert g["flagged"] == ["grasp_00"] and g["failed_in_refinement"] == ["grasp_02_obst"]
+    no_clip = {k: v for k, v in results[2].items() if k != "clip"}
+    assert not hw_report.refined_success(no_clip)  # no clip: the re-refinement's verdict, not the source's
+    summary = {"max_rate_mm_s": 80.0, "n_grasp": 3, "n_throw": 0, "camera": "320x320 px", "rate_hz": 100.0,
+               "stroke_mm": 320.0, "settle_s": 0.5, "motor_rate_limit_mm_s": None, "execution_fps": 25.0,
+               "post_roll_s": 1.0, "fps": 100.0, "videos_kept_per_setting": 0}
+    report = hw_report.hardware_report(metrics, results, summary, "../results/hardware")
+    assert "| 2/3 -> 0/3 -> 1/3 |" in report
+    flagged = next(line for line in report.splitlines() if "Flagged" in line)
+    assert "`grasp_00`." in flagged and "`grasp_02_obst` fail in the refined rollout already" in flagged
+    assert "`grasp_01`" not in flagged
+
+
 # ---------------------------------------------------------------- driver safety layer and runner
 
 class RecordingDriver(MotorDriver):

@@ -6,7 +6,7 @@ from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
-__all__ = ["PAPER_HARDWARE", "summarize", "hardware_report"]
+__all__ = ["PAPER_HARDWARE", "refined_success", "summarize", "hardware_report"]
 
 PAPER_HARDWARE = {
     "grasp": {"successes": 50, "n": 50},
@@ -63,8 +63,26 @@ def _accuracy(truths: Sequence[dict]) -> dict:
     }
 
 
+def refined_success(result: Mapping[str, Any]) -> bool:
+    """The verdict of the trial's p as the refinement simulated it, on the trial's own problem (its obstacle
+    included): the clip's re-judged verdict, else the obstacle re-refinement's, else the source record's.
+
+    An obstacle grasp's source record is the obstacle-free one: its success says nothing of the re-refined p.
+    """
+    if "clip" in result:
+        return bool(result["clip"]["sim_success"])
+    obstacle = result.get("obstacle") or {}
+    if obstacle.get("placed"):
+        return bool(obstacle["rerefine_success"])
+    return bool(result["source"].get("success"))
+
+
 def summarize(results: Sequence[dict], settings: Sequence[str], skipped: Mapping[str, str]) -> dict:
-    """Deterministic metrics of the stage from the per-trial results (wall times excluded)."""
+    """Deterministic metrics of the stage from the per-trial results (wall times excluded).
+
+    ``flagged``: trials whose refined rollout succeeds (:func:`refined_success`) and whose executed file
+    fails; ``failed_in_refinement``: trials whose refined rollout fails already (not export failures).
+    """
     per = {}
     for setting in settings:
         rs = [r for r in results if r["setting"] == setting]
@@ -75,6 +93,7 @@ def summarize(results: Sequence[dict], settings: Sequence[str], skipped: Mapping
             "n": len(rs),
             "task": rs[0]["task"],
             "source_successes": int(sum(bool(r["source"].get("success")) for r in rs)),
+            "refined_successes": int(sum(refined_success(r) for r in rs)),
             "rescale_factor": _stats([e["factor"] for e in ex]),
             "duration_s": _stats([e["duration_s"] for e in ex]),
             "n_rescaled": int(sum(e["factor"] > 1.0 for e in ex)),
@@ -83,7 +102,8 @@ def summarize(results: Sequence[dict], settings: Sequence[str], skipped: Mapping
             "sim_successes_unlimited_rate": int(sum(r["sim_unlimited_rate"]["success"] for r in rs)),
             "sim_successes": int(sum(r["sim"]["success"] for r in rs)),
             "video_successes": int(sum(r["video"]["success"] for r in rs)),
-            "flagged": [r["trial_id"] for r in rs if not r["sim"]["success"]],
+            "flagged": [r["trial_id"] for r in rs if refined_success(r) and not r["sim"]["success"]],
+            "failed_in_refinement": [r["trial_id"] for r in rs if not refined_success(r)],
             "obstacle_trials": int(sum(bool(r["obstacle"] and r["obstacle"].get("placed")) for r in rs)),
         }
         if rs[0]["task"] == "throw":
@@ -215,7 +235,8 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
     for setting, t in S.items():
         lines.append(f"| {setting} | {t['n']} | {_stat(t['peak_rate_mm_s'], '{:.0f}')} | "
                      f"{_stat(t['rescale_factor'])} | {_stat(t['duration_s'], '{:.1f}')} | "
-                     f"{t['source_successes']}/{t['n']} -> {t['sim_successes_unlimited_rate']}/{t['n']} -> "
+                     f"{t.get('refined_successes', t['source_successes'])}/{t['n']} -> "
+                     f"{t['sim_successes_unlimited_rate']}/{t['n']} -> "
                      f"{t['sim_successes']}/{t['n']} |")
     lines += ["", "Medians with ranges. The middle column replays each p at 100 Hz (zero-order hold) on ideal "
               "motors, without the limit: the step from it to the executed file is what the rate limit (stretch "
@@ -228,10 +249,13 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
                       "checks that none does), and the executed file differs from the refined rollout only by the "
                       "lead-in from slack and the settling hold."]
     flagged = [x for t in S.values() for x in t["flagged"]]
+    unrefined = [x for t in S.values() for x in t.get("failed_in_refinement", [])]
     lines += ["", "Re-verification replays each file as the motors execute it (zero-order hold at 100 Hz, from "
               "slack, over the whole stretched duration) with the pipeline's own success tests. "
-              + (f"Flagged (fail after export): {', '.join(f'`{x}`' for x in flagged)}." if flagged
-                 else "No trial fails after export."), ""]
+              + (f"Flagged (the refined rollout succeeds, the executed file fails): "
+                 f"{', '.join(f'`{x}`' for x in flagged)}." if flagged else "No trial fails after export.")
+              + (f" Not export failures: {', '.join(f'`{x}`' for x in unrefined)} fail in the refined rollout "
+                 "already (the p as the refinement simulated it, obstacle included)." if unrefined else ""), ""]
 
     lines += ["## Video evaluation against the twin's ground truth", "",
               "Calibration from the mat grid (OpenCV, lattice fit), object tracking (colour blob, parallax "
