@@ -44,7 +44,7 @@ objective:
   failure_penalty: 200.0
   wrap_either_way: true
   speed_hinge: true
-  speed_margin: 0.0
+  speed_margin: 0.1
   direction_angle: true
   w_hold: 0.0
   hold_window_s: 0.1

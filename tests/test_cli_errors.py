@@ -43,7 +43,6 @@ def no_engine(monkeypatch):
     (["--bogus"], ["--bogus", "key=value"]),
     (["warm_start=models/none"], ["warm_start=models/none", "training_pairs.json", "train_warmstart"]),
     (["warm_start=models/warmstart", "method=de"], ["model.start_candidates=8", "method=de", "allowed: 1"]),
-    (["model.start=mlp"], ["model.start_candidates=8", "model.start=mlp", "proposes one start"]),
     (["method=bobyqa"], ["method=bobyqa", "unknown refiner", "cmaes, de, nelder_mead, spsa, turbo, ws_cmaes"]),
     (["method=ws_cmaes"], ["method=ws_cmaes", "source_x", "allowed: cmaes, de, nelder_mead, spsa, turbo"]),
 ])

@@ -79,7 +79,7 @@ def test_warm_start_starts_from_the_models_proposal(tmp_path):
     from spirob_olr.actuation import neutral_p
     from spirob_olr.pipeline.warmstart import load_warm_start
 
-    run = _solve("--out", str(tmp_path), "warm_start=models/warmstart", "model.start=mlp", "model.start_candidates=1",
+    run = _solve("--out", str(tmp_path), "warm_start=models/warmstart", "model.start=mlp",
                  "budget=1", "parallel.nthread=2")
     assert run.returncode in (0, EXIT_NO_SUCCESS), run.stderr[-3000:]
     p = json.loads((tmp_path / "solution.json").read_text())["p"]

@@ -175,14 +175,12 @@ def test_start_candidates_are_the_k_nearest_nearest_first_and_one_start_for_the_
     assert len({tuple(row) for row in near}) == 5  # five distinct experts or mirror images
     np.testing.assert_array_equal(neutral[0], neutral_p())
     assert ws.candidates([grasp], "nearest", 50)[0].shape == (len(records), 24)  # at most every expert, once
-    np.testing.assert_array_equal(ws.candidates([grasp], "mlp", 1)[0], ws.propose([grasp], "mlp"))
-    with pytest.raises(ValueError, match="'mlp' proposes one start per condition, got k=8"):
-        ws.candidates([grasp], "mlp", 8)
+    for kind in ("mlp", "neutral"):  # one start whatever k: start_candidates is an upper bound
+        np.testing.assert_array_equal(ws.candidates([grasp], kind, 8)[0], ws.propose([grasp], kind))
 
 
-def test_start_candidates_config_is_checked_against_the_start():
+def test_start_candidates_config_is_checked():
     assert WarmStartConfig(start="nearest_mirror", start_candidates=8).start_candidates == 8
-    with pytest.raises(ValueError, match=r"model.start_candidates=8: model.start=mlp proposes one start"):
-        WarmStartConfig(start="mlp", start_candidates=8)
+    assert WarmStartConfig(start="mlp", start_candidates=8).start_candidates == 8  # an upper bound: mlp gives 1
     with pytest.raises(ValueError, match="model.start_candidates must be an integer >= 1, got 0"):
         WarmStartConfig(start="nearest", start_candidates=0)

@@ -14,4 +14,4 @@ seed: 0
 mirror_augment: true   # add mirror images of the training pairs (exact symmetry)
 successes_only: true   # train on verified expert successes only (false: every expert, the paper's D)
 start: nearest_mirror  # refine_eval's warm start (docs/decisions.md, 2026-12-16): nearest | mlp | nearest_mirror | neutral
-start_candidates: 8    # the 8 nearest (expert or mirror image) form CMA-ES's first batch, nearest first (docs/decisions.md, 2026-12-16); 1 for mlp / neutral
+start_candidates: 8    # the 8 nearest (expert or mirror image) form CMA-ES's first batch, nearest first (docs/decisions.md, 2026-12-16); mlp / neutral propose 1 whatever this is

@@ -12,7 +12,9 @@ failure_penalty: 200.0  # no release, or a diverged rollout: above the cost of a
                         # w_dir A_dir <= 100, w_vel A_vel <= 150 x 0.32 = 48, x (1 + speed_margin)), so every release ranks above no release (README)
 wrap_either_way: true  # |A_wrap| (mirror-symmetric); false = the paper's counter-clockwise sweep
 speed_hinge: true       # A_vel = max(0, v_min - |v_rel|); false = the paper's v_min - |v_rel| (rewards speed without bound)
-speed_margin: 0.0       # A_vel's reference is (1 + speed_margin) v_min; the success test still asks for v_min
+speed_margin: 0.1       # A_vel's reference is (1 + speed_margin) v_min; the success test still asks for v_min. With 0 the
+                        # hinge parks releases at v_min, where the dt/4 re-check (speed -11 % to +2 %, quartiles) fails them
+                        # (docs/decisions.md, 2026-12-16); 0 = the paper's reference
 direction_angle: true   # A_dir = (2/pi) * release angle error; false = the paper's 1 - cos (flat near zero)
 w_hold: 0.0             # J_throw hold term w_hold * (1 - hold fraction); 0 = the paper's J_throw
 hold_window_s: 0.1      # s before release over which the hold fraction is measured

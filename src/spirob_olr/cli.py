@@ -181,10 +181,10 @@ def check_solve_inputs(cfg: dict[str, Any]):
                          f"robot at rest; allowed: at least its radius + 5 mm clear of the body")
     if warm_start is not None:
         _check_warm_start(Path(warm_start), cfg["model"]["start"])
-        k = cfg["model"]["start_candidates"]
-        if k != 1 and refiner != "cmaes":
+        k, kind = cfg["model"]["start_candidates"], cfg["model"]["start"]
+        if k != 1 and refiner != "cmaes" and kind.startswith("nearest"):
             raise InputError(f"model.start_candidates={k}: method={refiner} starts from one p; allowed: 1 "
-                             f"(several start candidates are CMA-ES's first batch)")
+                             f"(several start candidates of model.start={kind} are CMA-ES's first batch)")
     spec = setting_of(cfg, setting)  # names a bad direction or v_min as settings.<setting>.<key>
     if spec["task"] == "grasp":
         return cfg, TaskCondition.grasp(x, z)

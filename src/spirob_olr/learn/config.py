@@ -41,8 +41,8 @@ class WarmStartConfig:
         its condition); False trains on every expert, as the paper's D.
     start: the warm start the refinement stages use, one of ``START_KINDS``
         (not a training setting: the model directory serves every kind).
-    start_candidates: how many starts of that kind CMA-ES evaluates as its first batch, best first (the
-        k nearest experts; ``mlp`` and ``neutral`` propose one, so they take 1).
+    start_candidates: at most how many starts of that kind CMA-ES evaluates as its first batch, best first
+        (the k nearest experts; ``mlp`` and ``neutral`` propose one whatever k).
     Errors name the field as ``model.<field>``, its key in params.yaml.
     """
 
@@ -65,9 +65,6 @@ class WarmStartConfig:
         if not _is_int(self.start_candidates, 1):
             raise ValueError(f"model.start_candidates must be an integer >= 1, got {self.start_candidates!r}")
         object.__setattr__(self, "start_candidates", int(self.start_candidates))
-        if self.start in ("mlp", "neutral") and self.start_candidates != 1:
-            raise ValueError(f"model.start_candidates={self.start_candidates}: model.start={self.start} proposes one "
-                             f"start per condition; allowed: 1, or a nearest start")
         for name in ("mirror_augment", "successes_only"):
             if not isinstance(getattr(self, name), bool):
                 raise ValueError(f"model.{name} must be true or false, got {getattr(self, name)!r}")

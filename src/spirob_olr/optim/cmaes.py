@@ -67,7 +67,6 @@ def refine_cmaes(problem: Problem, x0: np.ndarray, budget: int, seed: int, confi
     """
     objective = BudgetedObjective(problem, budget, stop_on_success, desc, judge_every)
     starts = np.atleast_2d(objective.to_unit(np.asarray(x0, dtype=float)))
-    z0 = starts[0]
     generations = []
     try:
         z0 = starts[int(np.argmin(objective(starts)))]

@@ -101,7 +101,7 @@ class WarmStart:
         """For each condition, a (k_i, 24) array of raw start p, best first (refined as one first batch).
 
         The nearest kinds give the ``k`` nearest experts (k_i = min(k, the task's experts); the neutral p alone
-        for a task without any); ``mlp`` and ``neutral`` propose one start, so they take k = 1 only.
+        for a task without any); ``mlp`` and ``neutral`` propose one start (k_i = 1) whatever ``k``.
         """
         if kind not in START_KINDS:
             raise ValueError(f"unknown warm start {kind!r}; known: {list(START_KINDS)}")
@@ -109,8 +109,6 @@ class WarmStart:
             raise ValueError(f"the number of start candidates must be an integer >= 1, got {k!r}")
         xi = as_xi(conditions)
         if kind in ("mlp", "neutral"):
-            if k != 1:
-                raise ValueError(f"warm start {kind!r} proposes one start per condition, got k={k}")
             return [p[None] for p in self.propose(xi, kind)]
         if not len(self.xi_train):
             raise ValueError(f"warm start {kind!r} needs the training pairs ({PAIRS_FILE} in the model directory, "
