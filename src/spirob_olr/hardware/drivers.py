@@ -13,6 +13,7 @@ Displacement convention: 0 mm = slack (u = 0), stroke_mm = fully reeled
 
 from __future__ import annotations
 
+import dataclasses
 import math
 import time
 from abc import ABC, abstractmethod
@@ -22,7 +23,8 @@ from typing import Optional
 
 import numpy as np
 
-from .spec import CameraSpec, DynamixelSpec, HardwareError
+from .export import zoh_commands
+from .spec import CameraSpec, DynamixelSpec, HardwareError, check_post_roll_s
 
 __all__ = ["DriverError", "Clock", "RealClock", "VirtualClock", "MotorDriver", "SimTwinDriver", "TwinResult",
            "DynamixelDriver", "make_driver"]
@@ -176,13 +178,17 @@ class TwinResult:
 
 
 def _concat(a, b, dt: float):
-    """Trajectory ``a`` continued by ``b`` (started from ``a.final_state``: b's step 0 is a's step n)."""
-    from ..sim.engine import Trajectory
+    """Trajectory ``a`` continued by ``b`` (started from ``a.final_state``: b's step 0 is a's step n), dt in s.
 
-    fields = {k: np.concatenate([getattr(a, k), getattr(b, k)], axis=1) for k in
-              ("commands", "tip", "body", "object_pos", "object_vel", "unit_contact", "joint_angle", "tendon_force")}
-    return Trajectory(times=dt * np.arange(len(a.times) + len(b.times)), diverged=a.diverged | b.diverged,
-                      final_state=b.final_state, **fields)
+    ``times`` (nstep,) is rebuilt, the per-batch ``diverged`` (nbatch,) and
+    ``final_state`` (nbatch, nstate) are combined; every other field is
+    time-indexed (nbatch, nstep, ...) and joined along the step axis.
+    """
+    per_batch = ("times", "diverged", "final_state")
+    per_step = {f.name: np.concatenate([getattr(a, f.name), getattr(b, f.name)], axis=1)
+                for f in dataclasses.fields(a) if f.name not in per_batch}
+    return dataclasses.replace(a, times=dt * np.arange(len(a.times) + len(b.times)),
+                               diverged=a.diverged | b.diverged, final_state=b.final_state, **per_step)
 
 
 class SimTwinDriver(MotorDriver):
@@ -215,9 +221,8 @@ class SimTwinDriver(MotorDriver):
         self.motor = motor  # MotorSpec: the simulated motors' hold and rate limit (None: ideal)
         if post_roll_s is None:
             post_roll_s = camera.post_roll_s if camera is not None else 0.0
-        if not (isinstance(post_roll_s, (int, float)) and math.isfinite(post_roll_s) and post_roll_s >= 0):
-            raise DriverError(f"post_roll_s must be a number >= 0, got {post_roll_s!r}")
-        self.post_roll_s = float(post_roll_s) if camera is not None else 0.0  # only the video needs it
+        post_roll_s = check_post_roll_s(post_roll_s, "post_roll_s", DriverError)
+        self.post_roll_s = post_roll_s if camera is not None else 0.0  # only the video needs it
         self.sent: list[np.ndarray] = []
 
     def _open(self) -> None:
@@ -231,31 +236,27 @@ class SimTwinDriver(MotorDriver):
 
     def finish(self) -> TwinResult:
         """Simulate the commands sent so far, then the post-roll, and film both."""
-        from .export import zoh_commands
-
         if not self.sent:
             raise DriverError("the twin has no commands to execute")
         mm = np.array(self.sent)
-        times = np.arange(len(mm)) / self.rate_hz
         duration = len(mm) / self.rate_hz
         dt = self.engine.timestep
-        u = zoh_commands(times, mm, self.stroke_mm, dt, duration_s=duration, motor=self.motor)
-        traj, states = self.engine.run_with_states(u[None], self.object_xz, self.obstacle)
-        states, commands, post = states[0], u, None
-        if self.post_roll_s > 0:
-            # the motors hold the last setpoint (a rate-limited one still moving keeps going to it): the file
-            # with its last command repeated; the hold is causal, so its first len(u) steps are u itself
-            n_hold = int(math.ceil(self.post_roll_s * self.rate_hz)) + 1
-            held = np.vstack([mm, np.repeat(mm[-1:], n_hold, axis=0)])
-            u_all = zoh_commands(np.arange(len(held)) / self.rate_hz, held, self.stroke_mm, dt,
-                                 duration_s=duration + self.post_roll_s, motor=self.motor)
-            if len(u_all) > len(u):
-                # a second rollout from the file's final state (the solver's warm start restarts, as for the
-                # retention test's continuation): the file's own rollout, the verdict's, is untouched
-                post, post_states = self.engine.run_with_states(u_all[None, len(u):], obstacle=self.obstacle,
-                                                                initial_state=traj.final_state)
-                states = np.concatenate([states, post_states[0]])
-                commands = u_all
+        # through the post-roll the motors hold the last setpoint (a rate-limited one still moving keeps going
+        # to it): the file with its last command repeated. The hold is causal, so the first n_file steps are
+        # the file's alone, and the verdict's rollout and the filmed one execute the same commands
+        n_hold = int(math.ceil(self.post_roll_s * self.rate_hz)) + 1
+        held = np.vstack([mm, np.repeat(mm[-1:], n_hold, axis=0)])
+        commands = zoh_commands(np.arange(len(held)) / self.rate_hz, held, self.stroke_mm, dt,
+                                duration_s=duration + self.post_roll_s, motor=self.motor)
+        n_file = max(1, int(round(duration / dt)))  # zoh_commands' step count for the file's duration
+        traj, states = self.engine.run_with_states(commands[None, :n_file], self.object_xz, self.obstacle)
+        states, post = states[0], None
+        if len(commands) > n_file:
+            # a second rollout from the file's final state (the solver's warm start restarts, as for the
+            # retention test's continuation): the file's own rollout, the verdict's, is untouched
+            post, post_states = self.engine.run_with_states(commands[None, n_file:], obstacle=self.obstacle,
+                                                            initial_state=traj.final_state)
+            states = np.concatenate([states, post_states[0]])
         path = None
         if self.camera is not None:
             from ..viz.video import render_states

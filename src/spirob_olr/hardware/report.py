@@ -247,7 +247,8 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
                       f"{hw_summary['motor_rate_limit_mm_s']:g} mm/s, `actuation.motor`), so it refined what they "
                       f"execute: {n_stretched} of {metrics['n_trials']} profiles needed a stretch (the stage "
                       "checks that none does), and the executed file differs from the refined rollout only by the "
-                      "lead-in from slack and the settling hold."]
+                      "lead-in from slack, the settling hold and a delay of one command period "
+                      f"({1000 / hw_summary['rate_hz']:g} ms: each sample is where the motors were at that tick)."]
     flagged = [x for t in S.values() for x in t["flagged"]]
     unrefined = [x for t in S.values() for x in t.get("failed_in_refinement", [])]
     lines += ["", "Re-verification replays each file as the motors execute it (zero-order hold at 100 Hz, from "

@@ -15,7 +15,7 @@ from ..robot.design import DesignError
 from ..strict import from_mapping
 
 __all__ = ["ExportSpec", "TrialPlan", "ObstaclePlan", "VideoPlan", "CameraSpec", "TrackerSpec", "DynamixelSpec",
-           "HardwareConfig", "hardware_from_cfg", "BACKENDS", "HardwareError"]
+           "HardwareConfig", "hardware_from_cfg", "BACKENDS", "HardwareError", "check_post_roll_s"]
 
 BACKENDS = ("sim", "dynamixel")
 
@@ -29,6 +29,14 @@ def _positive(section: str, obj: Any, *names: str) -> None:
         value = getattr(obj, name)
         if not (isinstance(value, (int, float)) and math.isfinite(value) and value > 0):
             raise HardwareError(f"hardware.{section}.{name} must be a positive number, got {value!r}")
+
+
+def check_post_roll_s(value, name: str, error: type[HardwareError] = HardwareError) -> float:
+    """The post-roll (s) as a float; ``error`` naming ``name`` unless it is a finite number >= 0 (the camera
+    config and the twin's own argument share this rule)."""
+    if not (isinstance(value, (int, float)) and math.isfinite(value) and value >= 0):
+        raise error(f"{name} must be a number >= 0, got {value!r}")
+    return float(value)
 
 
 def _unit_pair(section: str, name: str, value) -> tuple[float, float]:
@@ -161,9 +169,7 @@ class CameraSpec:
     def __post_init__(self) -> None:
         _positive("camera", self, "width_px", "height_px", "fps", "execution_fps", "grid_spacing_m",
                   "grid_line_width_m", "height_m")
-        if not (isinstance(self.post_roll_s, (int, float)) and math.isfinite(self.post_roll_s)
-                and self.post_roll_s >= 0):
-            raise HardwareError(f"hardware.camera.post_roll_s must be a number >= 0, got {self.post_roll_s!r}")
+        check_post_roll_s(self.post_roll_s, "hardware.camera.post_roll_s")
         for name in ("width_px", "height_px"):
             value = getattr(self, name)
             if int(value) != value or value % 16:
