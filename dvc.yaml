@@ -251,7 +251,7 @@ stages:
            metrics/refine, metrics/baselines, metrics/ablations, data/conditions, results/refine_eval,
            results/ablations]
     params: [profile, settings, model.start, model.start_candidates, success.verify_timestep_divisor,
-             objective.speed_hinge, objective.direction_angle, sim.timestep_s]
+             objective.speed_hinge, objective.speed_margin, objective.direction_angle, sim.timestep_s]
     outs:
       - reports/grasp.md: {cache: false}
       - reports/comparisons.md: {cache: false}

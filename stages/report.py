@@ -95,7 +95,8 @@ def report(cfg: dict, spec: ProblemSpec) -> None:
             cfg["profile"]["name"], {n: cfg["settings"][n] for n in throws}, conditions,
             per_setting("experts", throws), warmstart, with_medians(per_setting("refine", throws)),
             {"refine": per_setting("refine", throws, timing), "warmstart": train_timing}, budgets, verify,
-            cfg["objective"]["speed_hinge"], cfg["objective"]["direction_angle"], cfg["model"]["start"],
+            cfg["objective"]["speed_hinge"], cfg["objective"]["speed_margin"], cfg["objective"]["direction_angle"],
+            cfg["model"]["start"],
             cfg["model"]["start_candidates"])
         texts["throw"] += figures_section("throw", paths, throws)
     def summary(recs):

@@ -188,13 +188,18 @@ _PAPER_SPEED_TEXT = (
     "(0.56-0.96 m/s) because the paper's A_vel = v_min - |v_rel| keeps rewarding speed beyond v_min and our "
     "60 N cables can fling the light object hard; fast flings are also what makes throws sensitive to the "
     "timestep and to the hardware rate limit.")
-_HINGE_TEXT = (
-    "Our speed term is the hinge A_vel = max(0, v_min - |v_rel|) (`objective.speed_hinge: true`), not the "
-    "paper's v_min - |v_rel|. With the paper's term every m/s above v_min lowers the cost by w_vel, so the "
-    "optimizer trades release direction for speed; in our physics (60 N cables, a light object) that gave "
-    "3-8 m/s releases (the paper's hardware: 0.56-0.96 m/s), timestep-sensitive flings and direction errors "
-    "far above 5 deg. The hinge charges only a shortfall below v_min, which is what the success test asks for; "
-    "`objective.speed_hinge=false` restores the paper's term.")
+def _hinge_text(margin: float) -> str:
+    """Why our speed term is a hinge with reference (1 + ``margin``) v_min (``objective.speed_margin``)."""
+    return (
+        f"Our speed term is the hinge A_vel = max(0, {1 + margin:g} v_min - |v_rel|) (`objective.speed_hinge: true`, "
+        f"`objective.speed_margin: {margin:g}`), not the paper's v_min - |v_rel|. With the paper's term every m/s "
+        "above v_min lowers the cost by w_vel, so the optimizer trades release direction for speed; in our physics "
+        "(60 N cables, a light object) that gave 3-8 m/s releases (the paper's hardware: 0.56-0.96 m/s), "
+        "timestep-sensitive flings and direction errors far above 5 deg. The hinge charges only a shortfall; its "
+        "margin above v_min keeps releases off the edge that the success test's re-check at a finer timestep "
+        "decides by noise (the test itself asks for v_min). `objective.speed_hinge=false` restores the paper's term.")
+
+
 _ANGLE_TEXT = (
     " Our direction term scores the error by its angle, A_dir = (1 - s) + s 2 theta / pi "
     "(`objective.direction_angle: true`), not the paper's (1 - s) + s (1 - cos theta): 1 - cos is flat near "
@@ -206,15 +211,15 @@ _ANGLE_TEXT = (
 def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], conditions: Mapping[str, Any],
                  experts: Mapping[str, Mapping[str, Any]], warmstart: Mapping[str, Any],
                  refine: Mapping[str, Mapping[str, Any]], timing: Mapping[str, Any],
-                 budgets: Mapping[str, int], verify_divisor: int, speed_hinge: bool, direction_angle: bool,
-                 start: str, start_candidates: int) -> str:
+                 budgets: Mapping[str, int], verify_divisor: int, speed_hinge: bool, speed_margin: float,
+                 direction_angle: bool, start: str, start_candidates: int) -> str:
     """The pick-and-throw report: Table II(b)-(d) CMA-ES rows per throw setting.
 
     settings: name -> {"direction_deg", "v_min_mps"} of the throw settings run;
     experts, refine: name -> that setting's metrics; timing: {"refine": name ->
     timing, "warmstart": ...}; budgets: {"expert": ..., "refine": ...};
-    verify_divisor: success.verify_timestep_divisor; speed_hinge, direction_angle: the
-    objective's switches of the same names.
+    verify_divisor: success.verify_timestep_divisor; speed_hinge, speed_margin, direction_angle:
+    the objective's settings of the same names.
     """
     train_time = timing.get("warmstart", {}).get("train_time_s")
     lines = [
@@ -272,7 +277,7 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
         "## Where and why our numbers differ from the paper",
         "",
         "The paper's robot, cable model, timestep, cost weights and budgets are not fully specified; ours are "
-        "stated in `conf/`. " + _MOTOR_TEXT + (_HINGE_TEXT if speed_hinge else _PAPER_SPEED_TEXT)
+        "stated in `conf/`. " + _MOTOR_TEXT + (_hinge_text(speed_margin) if speed_hinge else _PAPER_SPEED_TEXT)
         + (_ANGLE_TEXT if direction_angle else "")
         + f" Every success must also pass at the timestep / {verify_divisor}. " + ("" if profile == "paper" else
                                  f"This is the `{profile}` profile: few training and test conditions per "
