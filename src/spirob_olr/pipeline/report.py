@@ -289,7 +289,7 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
 _MOTOR_TEXT = ("Our tendon motors are simulated inside every rollout as the paper's hardware has them (100 Hz "
                "hold, cables at most 80 mm/s, `actuation.motor`); the paper's simulation had no such limit and "
                "stretched its commands in time at export. Our throws must therefore reach v_min at the motors' "
-               "speed, which most searches within the budget do not; what they find transfers to the executed "
+               "speed, which not every search does within the budget; what they find transfers to the executed "
                "file unchanged (reports/hardware.md). ")
 
 
