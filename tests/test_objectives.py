@@ -30,8 +30,8 @@ PENALTY = ObjectiveWeights().failure_penalty
 
 NSTEP = 201
 W = ObjectiveWeights()
-PAPER = ObjectiveWeights(speed_hinge=False, direction_angle=False)  # the paper's A_vel and A_dir
-HINGE = ObjectiveWeights(speed_hinge=True, direction_angle=False)  # the hinged A_vel, the paper's A_dir
+PAPER = ObjectiveWeights(speed_hinge=False, speed_margin=0.0, direction_angle=False)  # the paper's A_vel and A_dir
+HINGE = ObjectiveWeights(speed_hinge=True, speed_margin=0.0, direction_angle=False)  # hinge at v_min, paper A_dir
 
 
 def circle(centre, radius, theta0, turns, nstep=NSTEP):

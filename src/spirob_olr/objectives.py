@@ -96,7 +96,7 @@ class ObjectiveWeights:
     failure_penalty: float = 200.0
     wrap_either_way: bool = True
     speed_hinge: bool = True
-    speed_margin: float = 0.0
+    speed_margin: float = 0.1
     direction_angle: bool = True
     w_hold: float = 0.0
     hold_window_s: float = 0.1
