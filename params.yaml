@@ -171,7 +171,7 @@ profile:
     expert_budget: 1000
     refine_budget: 1000
   throw:
-    n_train: 5
+    n_train: 10
     n_test: 8
     train_seed: 3
     test_seed: 4

@@ -348,7 +348,7 @@ def test_the_report_counts_refined_successes_of_the_executed_p_and_flags_only_ex
                _grasp_result("grasp_02_obst", False, False, rerefined=False)]
     metrics = hw_report.summarize(results, ["grasp"], {})
     g = metrics["settings"]["grasp"]
-    assert (g["source_successes"], g["refined_successes"], g["sim_successes"]) == (3, 2, 1)
+    assert (g["refined_successes"], g["sim_successes"]) == (2, 1)
     assert g["flagged"] == ["grasp_00"] and g["failed_in_refinement"] == ["grasp_02_obst"]
     no_clip = {k: v for k, v in results[2].items() if k != "clip"}
     assert not hw_report.refined_success(no_clip)  # no clip: the re-refinement's verdict, not the source's

@@ -15,7 +15,7 @@ grasp:
   expert_budget: 1000
   refine_budget: 1000
 throw:                         # per direction setting
-  n_train: 5
+  n_train: 10                  # the paper's 10 per direction: at 5, one or two verified throws per direction
   n_test: 8
   train_seed: 3
   test_seed: 4

@@ -23,7 +23,7 @@ from typing import Optional
 
 import numpy as np
 
-from .export import zoh_commands
+from .export import zoh_commands, zoh_step_count
 from .spec import CameraSpec, DynamixelSpec, HardwareError, check_post_roll_s
 
 __all__ = ["DriverError", "Clock", "RealClock", "VirtualClock", "MotorDriver", "SimTwinDriver", "TwinResult",
@@ -248,7 +248,7 @@ class SimTwinDriver(MotorDriver):
         held = np.vstack([mm, np.repeat(mm[-1:], n_hold, axis=0)])
         commands = zoh_commands(np.arange(len(held)) / self.rate_hz, held, self.stroke_mm, dt,
                                 duration_s=duration + self.post_roll_s, motor=self.motor)
-        n_file = max(1, int(round(duration / dt)))  # zoh_commands' step count for the file's duration
+        n_file = zoh_step_count(duration, dt)
         traj, states = self.engine.run_with_states(commands[None, :n_file], self.object_xz, self.obstacle)
         states, post = states[0], None
         if len(commands) > n_file:

@@ -39,8 +39,8 @@ from ..actuation import PHASE_WIDTH, MotorSpec, executed_commands, motor_positio
 from .spec import ExportSpec, HardwareError
 
 __all__ = ["Profile", "ExportedTrial", "displacement_profile", "peak_rate_mm_s", "rescale_factor", "sample_profile",
-           "export_profile", "export_p", "sample_rate_mm_s", "zoh_commands", "write_trial_csv", "read_trial_csv",
-           "write_manifest", "read_manifest", "manifest_entry", "lead_in", "CSV_HEADER"]
+           "export_profile", "export_p", "sample_rate_mm_s", "zoh_commands", "zoh_step_count", "write_trial_csv",
+           "read_trial_csv", "write_manifest", "read_manifest", "manifest_entry", "lead_in", "CSV_HEADER"]
 
 Profile = Callable[[np.ndarray], np.ndarray]
 """Normalized time s (n,) in [0, 1] -> tendon displacement (n, 2) in mm, columns (left, right)."""
@@ -206,6 +206,11 @@ def export_p(p, horizon_s: float, stroke_mm: float, spec: ExportSpec, phase_widt
                           spec, meta)
 
 
+def zoh_step_count(duration_s: float, dt: float) -> int:
+    """Physics steps of a command file's execution of ``duration_s`` (s) at step ``dt`` (s), at least 1."""
+    return max(1, int(round(duration_s / dt)))
+
+
 def zoh_commands(times_s: np.ndarray, displacement_mm: np.ndarray, stroke_mm: float, dt: float,
                  duration_s: Optional[float] = None, motor: Optional[MotorSpec] = None) -> np.ndarray:
     """Normalized cable positions u (nstep, 2) at every physics step while the motors execute a command file.
@@ -225,9 +230,7 @@ def zoh_commands(times_s: np.ndarray, displacement_mm: np.ndarray, stroke_mm: fl
         raise HardwareError(f"need times (n,) and displacements (n, 2), got {times.shape} and {mm.shape}")
     if times.size and np.any(np.diff(times) <= 0):
         raise HardwareError("command times must increase strictly")
-    duration = times[-1] if duration_s is None else float(duration_s)
-    nstep = max(1, int(round(duration / dt)))
-    t = np.arange(nstep) * dt
+    t = np.arange(zoh_step_count(times[-1] if duration_s is None else float(duration_s), dt)) * dt
     if motor is not None and motor.limited:
         period = np.diff(times)
         if times.size > 1 and not np.allclose(period, 1.0 / motor.command_rate_hz, rtol=1e-6):

@@ -92,7 +92,6 @@ def summarize(results: Sequence[dict], settings: Sequence[str], skipped: Mapping
         entry: dict[str, Any] = {
             "n": len(rs),
             "task": rs[0]["task"],
-            "source_successes": int(sum(bool(r["source"].get("success")) for r in rs)),
             "refined_successes": int(sum(refined_success(r) for r in rs)),
             "rescale_factor": _stats([e["factor"] for e in ex]),
             "duration_s": _stats([e["duration_s"] for e in ex]),
@@ -235,7 +234,7 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
     for setting, t in S.items():
         lines.append(f"| {setting} | {t['n']} | {_stat(t['peak_rate_mm_s'], '{:.0f}')} | "
                      f"{_stat(t['rescale_factor'])} | {_stat(t['duration_s'], '{:.1f}')} | "
-                     f"{t.get('refined_successes', t['source_successes'])}/{t['n']} -> "
+                     f"{t['refined_successes']}/{t['n']} -> "
                      f"{t['sim_successes_unlimited_rate']}/{t['n']} -> "
                      f"{t['sim_successes']}/{t['n']} |")
     lines += ["", "Medians with ranges. The middle column replays each p at 100 Hz (zero-order hold) on ideal "
@@ -250,7 +249,7 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
                       "lead-in from slack, the settling hold and a delay of one command period "
                       f"({1000 / hw_summary['rate_hz']:g} ms: each sample is where the motors were at that tick)."]
     flagged = [x for t in S.values() for x in t["flagged"]]
-    unrefined = [x for t in S.values() for x in t.get("failed_in_refinement", [])]
+    unrefined = [x for t in S.values() for x in t["failed_in_refinement"]]
     lines += ["", "Re-verification replays each file as the motors execute it (zero-order hold at 100 Hz, from "
               "slack, over the whole stretched duration) with the pipeline's own success tests. "
               + (f"Flagged (the refined rollout succeeds, the executed file fails): "

@@ -188,6 +188,8 @@ _PAPER_SPEED_TEXT = (
     "(0.56-0.96 m/s) because the paper's A_vel = v_min - |v_rel| keeps rewarding speed beyond v_min and our "
     "60 N cables can fling the light object hard; fast flings are also what makes throws sensitive to the "
     "timestep and to the hardware rate limit.")
+
+
 def _hinge_text(margin: float) -> str:
     """Why our speed term is a hinge with reference (1 + ``margin``) v_min (``objective.speed_margin``)."""
     return (
