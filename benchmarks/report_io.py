@@ -32,6 +32,8 @@ CONF = ROOT / "conf"
 
 # task(cfg, opts, overrides): the pipeline config (without `benchmark`), the checked options, the job's overrides
 Task = Callable[[dict, dict, list], None]
+# validate(opts): raises InputError naming the key of an option whose value is out of range
+Validate = Callable[[dict], None]
 
 
 def _checked(key: str, value: Any, default: Any, allowed: Optional[Sequence[str]]) -> Any:
@@ -54,17 +56,21 @@ def _checked(key: str, value: Any, default: Any, allowed: Optional[Sequence[str]
     return value
 
 
-def check_options(name: str, opts: Mapping[str, Any],
-                  choices: Optional[Mapping[str, Sequence[str]]] = None) -> dict[str, Any]:
+def check_options(name: str, opts: Mapping[str, Any], choices: Optional[Mapping[str, Sequence[str]]] = None,
+                  validate: Optional[Validate] = None) -> dict[str, Any]:
     """The composed ``benchmark`` options of benchmark ``name``, checked against the types of the values in
-    conf/benchmark/<name>.yaml (and ``choices``: the allowed values of an option); raises InputError naming
-    the key. Unknown keys never get here: composition refuses them."""
+    conf/benchmark/<name>.yaml (and ``choices``: the allowed values of an option), then by ``validate``;
+    raises InputError naming the key. Unknown keys never get here: composition refuses them."""
     defaults = yaml.safe_load((CONF / "benchmark" / f"{name}.yaml").read_text())["benchmark"]
-    return {key: _checked(f"benchmark.{key}", value, defaults.get(key), (choices or {}).get(key))
-            for key, value in opts.items()}
+    checked = {key: _checked(f"benchmark.{key}", value, defaults.get(key), (choices or {}).get(key))
+               for key, value in opts.items()}
+    if validate is not None:
+        validate(checked)
+    return checked
 
 
-def _check_jobs(name: str, config_name: str, choices: Optional[Mapping[str, Sequence[str]]]) -> None:
+def _check_jobs(name: str, config_name: str, choices: Optional[Mapping[str, Sequence[str]]],
+                validate: Optional[Validate]) -> None:
     """Compose and check the options of every job of the command line (a sweep expanded, as Hydra's basic
     sweeper does); on a bad one print one line naming the key and exit with status 2. Hydra's --help, --cfg,
     --info and the like run nothing and are not checked; an error that is not a bad option is Hydra's to report."""
@@ -77,7 +83,7 @@ def _check_jobs(name: str, config_name: str, choices: Optional[Mapping[str, Sequ
         job: list[str] = list(flags.overrides)
         try:
             for job in solve_jobs(flags.overrides, flags.multirun or "hydra.mode=MULTIRUN" in flags.overrides):
-                check_options(name, load_config(job, str(CONF), config_name)["benchmark"], choices)
+                check_options(name, load_config(job, str(CONF), config_name)["benchmark"], choices, validate)
         except Exception as err:
             line = input_error_line(err, job, str(CONF), config_name)
             if line is not None and os.environ.get("HYDRA_FULL_ERROR") == "1":
@@ -87,7 +93,8 @@ def _check_jobs(name: str, config_name: str, choices: Optional[Mapping[str, Sequ
         sys.exit(EXIT_BAD_INPUT)
 
 
-def benchmark_main(name: str, choices: Optional[Mapping[str, Sequence[str]]] = None) -> Callable[[Task], Callable]:
+def benchmark_main(name: str, choices: Optional[Mapping[str, Sequence[str]]] = None,
+                   validate: Optional[Validate] = None) -> Callable[[Task], Callable]:
     """``@benchmark_main("<name>")`` on ``task(cfg, opts, overrides)`` gives ``main()``, the Hydra app of
     benchmarks/<name>.py: ``@hydra.main`` on conf/benchmark/<name>.yaml, Hydra's whole command line
     (``--multirun`` with the basic launcher, ``--cfg job``, ...; run and sweep directories under
@@ -96,7 +103,8 @@ def benchmark_main(name: str, choices: Optional[Mapping[str, Sequence[str]]] = N
     First the options of every job (a sweep expanded) are composed and checked: a bad one prints one line
     naming the key and exits with status 2 before any work (the traceback with HYDRA_FULL_ERROR=1). Then each
     job calls ``task`` with the pipeline's config (a dict, without ``benchmark``), the checked options
-    (``choices``: the allowed values of an option) and the job's overrides (for the report's command).
+    (``choices``: the allowed values of an option; ``validate``: range checks) and the job's overrides (for the
+    report's command).
     """
     import hydra
     from hydra.core.hydra_config import HydraConfig
@@ -107,12 +115,13 @@ def benchmark_main(name: str, choices: Optional[Mapping[str, Sequence[str]]] = N
     def decorate(task: Task) -> Callable[[], None]:
         def job(config) -> None:
             cfg = OmegaConf.to_container(config, resolve=True)
-            task(cfg, check_options(name, cfg.pop("benchmark"), choices), list(HydraConfig.get().overrides.task))
+            task(cfg, check_options(name, cfg.pop("benchmark"), choices, validate),
+                 list(HydraConfig.get().overrides.task))
 
         app = hydra.main(config_path=str(CONF), config_name=config_name, version_base="1.3")(job)
 
         def main() -> None:
-            _check_jobs(name, config_name, choices)
+            _check_jobs(name, config_name, choices, validate)
             sys.argv.append(f"hydra.job.name={name}")  # the job is defined here, not in benchmarks/<name>.py
             app()
 

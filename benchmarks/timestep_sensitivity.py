@@ -14,8 +14,14 @@ Criteria (issue 20): median direction difference <= 1.5 deg, >= 90 % within
 5 deg, median grasp end-state difference <= 2 mm. The largest dt that meets
 all three is printed; the table goes to reports/benchmarks/timestep_sensitivity.md.
 
+The ``floor_*`` columns are the same figures at one timestep, dt, between p
+and p moved by ``benchmark.floor_perturbation`` of each box width (random
+sign, seeded): what any perturbation of a contact-rich rollout does, which no
+timestep can bring the dt / 4 comparison below.
+
     python benchmarks/timestep_sensitivity.py [benchmark.samples=144] [benchmark.timesteps_s=[0.001,0.002,0.003]]
-        [benchmark.seed=0] [benchmark.report_dir=reports/benchmarks] [overrides...] [--multirun]
+        [benchmark.seed=0] [benchmark.floor_perturbation=1e-9] [benchmark.report_dir=reports/benchmarks]
+        [overrides...] [--multirun]
 
 A Hydra app (defaults: conf/benchmark/timestep_sensitivity.yaml): overrides are any config key (e.g.
 robot.damping_ratio=0.6); --multirun sweeps, every job rewriting the report.
@@ -28,8 +34,9 @@ import dataclasses
 import numpy as np
 
 from report_io import benchmark_main, uniform_params, write_benchmark_report
+from spirob_olr.cli import InputError
 from spirob_olr.conditions import TaskCondition
-from spirob_olr.config import ProblemSpec, problem_spec_from_cfg
+from spirob_olr.config import ProblemSpec, bounds_from_cfg, problem_spec_from_cfg
 from spirob_olr.objectives import release_direction_error_deg, release_velocity_of
 from spirob_olr.progress import ProgressLog
 from spirob_olr.sim import RolloutEngine
@@ -57,39 +64,65 @@ def rollouts(spec: ProblemSpec, nthread: int, timestep_s: float, params: np.ndar
     return releases, ends
 
 
-def measure(spec: ProblemSpec, nthread: int, dt: float, params: np.ndarray, log: ProgressLog) -> dict:
-    (v1s, e1s), (v2s, e2s) = rollouts(spec, nthread, dt, params, log), rollouts(spec, nthread, dt / 4, params, log)
+def differences(a: tuple[list, list], b: tuple[list, list]) -> tuple[np.ndarray, np.ndarray]:
+    """(release-direction differences (deg) over the rollouts releasing faster than 0.1 m/s in ``a`` and at all
+    in ``b``, grasp end-state differences (mm), max over the object and body samples) of two :func:`rollouts`."""
     diffs = []
-    for v1, v2 in zip(v1s, v2s):
+    for v1, v2 in zip(a[0], b[0], strict=True):
         ok = (np.linalg.norm(v1, axis=1) > 0.1) & (np.linalg.norm(v2, axis=1) > 0)  # False for NaN
         diffs.append(release_direction_error_deg(v1[ok], v2[ok]))  # angle between the two release velocities
-    diff = np.concatenate(diffs)
-    end_mm = np.concatenate([1e3 * np.linalg.norm(a - b, axis=-1).max(axis=1) for a, b in zip(e1s, e2s)])
-    row = {"dt_ms": dt * 1e3, "releases": int(diff.size),
-           "median_direction_deg": float(np.median(diff)) if diff.size else float("nan"),
-           "within_5_deg": float(np.mean(diff < 5)) if diff.size else float("nan"),
-           "median_grasp_end_mm": float(np.median(end_mm)), "p90_grasp_end_mm": float(np.percentile(end_mm, 90))}
+    end_mm = [1e3 * np.linalg.norm(e1 - e2, axis=-1).max(axis=1) for e1, e2 in zip(a[1], b[1], strict=True)]
+    return np.concatenate(diffs), np.concatenate(end_mm)
+
+
+def figures(diff: np.ndarray, end_mm: np.ndarray, prefix: str = "") -> dict:
+    """The criteria's figures of :func:`differences`, keys prefixed by ``prefix``."""
+    return {f"{prefix}releases": int(diff.size),
+            f"{prefix}median_direction_deg": float(np.median(diff)) if diff.size else float("nan"),
+            f"{prefix}within_5_deg": float(np.mean(diff < 5)) if diff.size else float("nan"),
+            f"{prefix}median_grasp_end_mm": float(np.median(end_mm))}
+
+
+def measure(spec: ProblemSpec, nthread: int, dt: float, params: np.ndarray, moved: np.ndarray,
+            log: ProgressLog) -> dict:
+    """The row of ``dt``: ``params`` at dt against dt / 4, and against ``moved`` (perturbed params) at dt."""
+    at_dt = rollouts(spec, nthread, dt, params, log)
+    diff, end_mm = differences(at_dt, rollouts(spec, nthread, dt / 4, params, log))
+    row = {"dt_ms": dt * 1e3, **figures(diff, end_mm), "p90_grasp_end_mm": float(np.percentile(end_mm, 90))}
     row["meets_criteria"] = bool(row["median_direction_deg"] <= MAX_MEDIAN_DIRECTION_DEG
                                  and row["within_5_deg"] >= MIN_WITHIN_5_DEG
                                  and row["median_grasp_end_mm"] <= MAX_GRASP_END_MM)
-    return row
+    return {**row, **figures(*differences(at_dt, rollouts(spec, nthread, dt, moved, log)), prefix="floor_")}
 
 
-@benchmark_main("timestep_sensitivity")
+def validate(opts: dict) -> None:
+    if not 0 < opts["floor_perturbation"] < 1:
+        raise InputError(f"benchmark.floor_perturbation={opts['floor_perturbation']}: allowed: a fraction of the "
+                         "box width in (0, 1)")
+
+
+@benchmark_main("timestep_sensitivity", validate=validate)
 def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     """Measure every dt of ``benchmark.timesteps_s`` against dt / 4; print and report the table."""
     params = uniform_params(cfg, opts["samples"], opts["seed"])
+    bounds = bounds_from_cfg(cfg)
+    signs = np.random.default_rng(opts["seed"] + 1).choice([-1.0, 1.0], size=params.shape)
+    moved = np.clip(params + signs * opts["floor_perturbation"] * (bounds.upper - bounds.lower), bounds.lower,
+                    bounds.upper)
     spec = problem_spec_from_cfg(cfg)
     rows = []
-    units = len(opts["timesteps_s"]) * 2 * (len(THROWS) + len(GRASPS))  # one batch per condition at dt and dt / 4
+    units = len(opts["timesteps_s"]) * 3 * (len(THROWS) + len(GRASPS))  # a batch per condition: dt, dt / 4, moved
     with ProgressLog(units, "timestep_sensitivity (condition batches)", every_unit=True) as log:
         for dt in sorted(opts["timesteps_s"]):
-            row = measure(spec, cfg["parallel"]["nthread"], dt, params, log)
+            row = measure(spec, cfg["parallel"]["nthread"], dt, params, moved, log)
             rows.append(row)
             print(f"dt {row['dt_ms']:.2f} ms vs dt/4: {row['releases']} releases, median direction difference "
                   f"{row['median_direction_deg']:.2f} deg, within 5 deg {row['within_5_deg']:.2f}; grasp end state "
                   f"median {row['median_grasp_end_mm']:.2f} mm (p90 {row['p90_grasp_end_mm']:.2f}); "
-                  f"{'meets' if row['meets_criteria'] else 'misses'} the criteria", flush=True)
+                  f"{'meets' if row['meets_criteria'] else 'misses'} the criteria; floor (p moved "
+                  f"{opts['floor_perturbation']:g} of the box, same dt): median direction "
+                  f"{row['floor_median_direction_deg']:.2f} deg, within 5 deg {row['floor_within_5_deg']:.2f}, grasp "
+                  f"end {row['floor_median_grasp_end_mm']:.2f} mm", flush=True)
     passing = [r["dt_ms"] for r in rows if r["meets_criteria"]]
     verdict = f"largest dt meeting all criteria: {max(passing):.2f} ms" if passing else "no dt meets all criteria"
     print(verdict)
@@ -101,7 +134,9 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
                f"grasps {[c.condition_id for c in GRASPS]}; motors: {motor['command_rate_hz']} Hz hold, rate limit "
                f"{motor['rate_limit_mm_s']} mm/s. Criteria: median direction difference <= "
                f"{MAX_MEDIAN_DIRECTION_DEG} deg, >= {MIN_WITHIN_5_DEG:.0%} within 5 deg, median grasp end-state "
-               f"difference <= {MAX_GRASP_END_MM} mm, each against dt / 4. {verdict}."),
+               f"difference <= {MAX_GRASP_END_MM} mm, each against dt / 4. {verdict}. The floor_ columns compare "
+               f"p with p moved {opts['floor_perturbation']:g} of each box width (seed {opts['seed'] + 1}) at the "
+               "same dt: the spread any perturbation causes, which a finer timestep cannot remove."),
         rows=rows, report_dir=opts["report_dir"])
 
 

@@ -41,6 +41,7 @@ def test_cfg_job_composes_the_pipeline_config_and_the_benchmark_options(name):
     ("timestep_sensitivity", ["benchmark.timesteps_s=[0.002,fast]"], "benchmark.timesteps_s='fast'"),
     ("timestep_sensitivity", ["benchmark.sample=3"], "benchmark.sample=3: no such config key"),
     ("timestep_sensitivity", ["--samples", "3"], "--samples"),  # the argparse grammar is gone
+    ("timestep_sensitivity", ["benchmark.floor_perturbation=2"], "benchmark.floor_perturbation=2"),
     ("warmstart", ["benchmark.starts=[neutral,oracle]"], "benchmark.starts='oracle'"),
 ])
 def test_a_bad_option_fails_with_one_line_naming_the_key_before_any_work(tmp_path, name, args, named):
@@ -61,8 +62,8 @@ def test_a_two_job_sweep_runs_each_job_and_writes_the_report(tmp_path, monkeypat
                      "sim.timestep_s=0.002,0.003")
     assert run.returncode == 0, run.stderr[-3000:]
     assert run.stdout.count("dt 2.00 ms vs dt/4") == 2
-    assert run.stderr.count("timestep_sensitivity (condition batches): 1/12 done, 0 successes") == 2
-    assert run.stderr.count("timestep_sensitivity (condition batches): 12/12 done") == 2  # one line per batch
+    assert run.stderr.count("timestep_sensitivity (condition batches): 1/18 done, 0 successes") == 2
+    assert run.stderr.count("timestep_sensitivity (condition batches): 18/18 done") == 2  # one line per batch
     assert sorted(p.name for p in sweep.iterdir() if p.is_dir()) == ["0", "1"]
     report = json.loads((reports / "timestep_sensitivity.json").read_text())
     assert report["timestep_s"] == 0.003 and "sim.timestep_s=0.003" in report["overrides"]  # the last job's
