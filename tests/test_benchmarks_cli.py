@@ -43,6 +43,7 @@ def test_cfg_job_composes_the_pipeline_config_and_the_benchmark_options(name):
     ("timestep_sensitivity", ["--samples", "3"], "--samples"),  # the argparse grammar is gone
     ("timestep_sensitivity", ["benchmark.floor_perturbation=2"], "benchmark.floor_perturbation=2"),
     ("warmstart", ["benchmark.starts=[neutral,oracle]"], "benchmark.starts='oracle'"),
+    ("rollout_speed", ["benchmark.job_budget=many"], "benchmark.job_budget='many'"),
 ])
 def test_a_bad_option_fails_with_one_line_naming_the_key_before_any_work(tmp_path, name, args, named):
     run = _benchmark(name, *args, f"benchmark.report_dir={tmp_path / 'reports'}",
@@ -88,3 +89,27 @@ def test_record_size_measures_the_committed_records_and_scales_them_to_the_paper
     no_video = _record_size(tmp_path / "b", "hardware.video.keep_per_setting=0")
     assert no_video["hardware trial (videos)"]["paper: MB"] == 0
     assert no_video["refine_eval"]["paper: MB"] == rows["refine_eval"]["paper: MB"]
+
+
+@pytest.mark.slow
+def test_rollout_speed_times_a_refinement_job_beside_the_batches(tmp_path):
+    """rollout_speed at its smallest (batches of 2, one repeat, a refinement job of at most 32 rollouts): the job
+    row's serial and threaded records agree, its profile pass ran the same mujoco.rollout calls as the timed runs
+    (else the benchmark fails), and every row has every column (None where a row does not measure it)."""
+    reports = tmp_path / "reports"
+    run = _benchmark("rollout_speed", "benchmark.batches=[2]", "benchmark.repeats=1", "benchmark.job_budget=32",
+                     "benchmark.job_repeats=1", f"benchmark.report_dir={reports}", f"hydra.run.dir={tmp_path / 'run'}")
+    assert run.returncode == 0, run.stderr[-3000:]
+    assert "load-robust (eff_cpu), of a refinement job" in run.stdout
+    rows = json.loads((reports / "rollout_speed.json").read_text())["rows"]
+    assert [(r["model"], r["batch"]) for r in rows] == [("pipeline", 2), ("pipeline", "job"), ("baseline", 2)]
+    assert all(list(r) == list(rows[0]) for r in rows)
+    batch, job = rows[0], rows[1]
+    assert job["identical"] is True and batch["identical"] is True
+    assert 1 <= job["job_evaluations"] <= 32 and isinstance(job["job_success"], bool)
+    # the start point, at least one generation and the kept solution's re-run; a re-run is one rollout
+    assert job["job_calls"] >= 3 and job["job_rollouts_run"] >= job["job_evaluations"] + 1
+    assert 0 < job["small_call_fraction"] < 1 and 0 < job["schedule_eff"] <= 1 and 0 < job["python_fraction"] < 1
+    assert job["eff_cpu"] > 0 and job["eval_cpu_s"] > 0
+    assert job["rollouts_per_cpu_s"] is None and job["engine_over_bare"] is None
+    assert batch["job_evaluations"] is None and batch["rollouts_per_cpu_s"] > 0
