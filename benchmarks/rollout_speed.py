@@ -36,8 +36,10 @@ range (min-max) beside it.
 
 One more row (model ``pipeline``, batch ``job``): the same efficiency figures (``eval_cpu_s`` through
 ``eff_cpu``) of one refinement job as the expert stage runs it, :func:`~spirob_olr.pipeline.jobs.refine_job`
-(CMA-ES from the neutral start on the same condition, seed 0, ``stop_on_success``, ``benchmark.job_budget``
-rollouts at most) with ``nthread=1`` and ``nthread=threads``, interleaved over ``benchmark.job_repeats``
+(CMA-ES from the neutral start, seed 0, ``stop_on_success``, its first ``benchmark.job_budget`` rollouts) on a
+throw condition, ``JOB_CONDITION``: throw jobs are over half the pipeline's job time (they run 1000-1500 rollouts,
+grasp jobs a median of 177), and the grasp condition above is solved within the first batch, with
+``nthread=1`` and ``nthread=threads``, interleaved over ``benchmark.job_repeats``
 repeats: its generations, the start point's lone rollout, the success re-checks and the kept solution's
 re-run, CMA-ES's own Python work counting in ``python_fraction``. ``job_evaluations`` / ``job_success``: the
 record's rollouts counted against the budget and its verdict; ``job_rollouts_run`` / ``job_calls``: the
@@ -83,6 +85,7 @@ from spirob_olr.sim import engine as engine_module
 from spirob_olr.sim.cache import cached_engine
 
 CONDITION = TaskCondition.grasp(-0.04, 0.40)
+JOB_CONDITION = TaskCondition.throw(0.10, 0.20, 90.0, 0.24)  # one of timestep_sensitivity's throws
 JOB_SEED = 0  # the refinement job's CMA-ES seed
 BASELINE = ["sim.timestep_s=0.001", "actuation.motor.rate_limit_mm_s=null"]
 
@@ -236,11 +239,11 @@ def measure_job(cfg, threads: int, repeats: int, budget: int) -> dict:
     """The job row (see the module docstring): one :func:`refine_job` on 1 and on ``threads`` threads, ``repeats``
     interleaved repeats, after a profile pass on 1 thread."""
     spec = problem_spec_from_cfg(cfg)
-    job = lambda nthread: refine_job(spec, CONDITION.to_dict(), budget, JOB_SEED, True,  # noqa: E731
+    job = lambda nthread: refine_job(spec, JOB_CONDITION.to_dict(), budget, JOB_SEED, True,  # noqa: E731
                                      nthread=nthread)  # x0 None: the neutral start, as the experts run
     warm = uniform_params(cfg, 2, 0)
     for nthread in (1, threads):  # the job's cached engines, their re-check engines and pools, before timing
-        problem = spec.problem(cached_engine(spec.scene, nthread), CONDITION)
+        problem = spec.problem(cached_engine(spec.scene, nthread), JOB_CONDITION)
         problem.engine.finer(problem.verify_timestep_divisor).run(problem.commands(warm)[:, :10], problem.object_xz)
         problem.rollout(warm)
     profiled, shares = rollout_shares(lambda: job(1))
@@ -259,14 +262,17 @@ def measure_job(cfg, threads: int, repeats: int, budget: int) -> dict:
             "job_rollouts_run": int(sum(len(share) for share in shares)), "job_calls": len(shares)}
 
 
-@benchmark_main("rollout_speed")
-def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
-    """Measure the pipeline's model and the baseline (the same overrides, then ``BASELINE``); print and report."""
+def validate(opts: dict) -> None:
     for key in ("repeats", "threads", "job_budget", "job_repeats"):
         if opts[key] < 1:
-            raise InputError(f"benchmark.{key}={opts[key]}: must be >= 1")
+            raise InputError(f"benchmark.{key}={opts[key]}: allowed: an integer >= 1")
     if not opts["batches"] or min(opts["batches"]) < 1:
-        raise InputError(f"benchmark.batches={opts['batches']}: must be a non-empty list of batch sizes >= 1")
+        raise InputError(f"benchmark.batches={opts['batches']}: allowed: a non-empty list of batch sizes >= 1")
+
+
+@benchmark_main("rollout_speed", validate=validate)
+def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
+    """Measure the pipeline's model and the baseline (the same overrides, then ``BASELINE``); print and report."""
     baseline = OmegaConf.to_container(compose("benchmark/rollout_speed", [*overrides, *BASELINE]), resolve=True)
     n, load_start = opts["threads"], os.getloadavg()[0]
     print(f"1-min load average at the start: {load_start:.2f}", flush=True)
@@ -320,8 +326,8 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
               f"amdahl = its bound; schedule_eff = T(1) / (n (T_python + makespans of the rollouts, timed one by "
               f"one, on the pool)); eff_cpu = schedule_eff x cpu_ratio (load-robust). Row `job`: the same "
               f"figures of one refinement job as the expert stage runs it (`refine_job`: CMA-ES from the neutral "
-              f"start on the same condition, seed {JOB_SEED}, stopping at the first verified success, budget "
-              f"{opts['job_budget']} rollouts; medians of {opts['job_repeats']} interleaved repeats), the "
+              f"start on throw {JOB_CONDITION.condition_id}, seed {JOB_SEED}, stopping at the first verified success, "
+              f"its first {opts['job_budget']} rollouts; medians of {opts['job_repeats']} interleaved repeats), the "
               f"pipeline's workload, on which the efficiency target is compared; the batch rows show what one "
               f"batch's lone re-check costs. {verdict}.",
         rows=rows, report_dir=opts["report_dir"])

@@ -44,6 +44,7 @@ def test_cfg_job_composes_the_pipeline_config_and_the_benchmark_options(name):
     ("timestep_sensitivity", ["benchmark.floor_perturbation=2"], "benchmark.floor_perturbation=2"),
     ("warmstart", ["benchmark.starts=[neutral,oracle]"], "benchmark.starts='oracle'"),
     ("rollout_speed", ["benchmark.job_budget=many"], "benchmark.job_budget='many'"),
+    ("rollout_speed", ["benchmark.job_budget=0"], "benchmark.job_budget=0: allowed: an integer >= 1"),
 ])
 def test_a_bad_option_fails_with_one_line_naming_the_key_before_any_work(tmp_path, name, args, named):
     run = _benchmark(name, *args, f"benchmark.report_dir={tmp_path / 'reports'}",
