@@ -267,3 +267,23 @@ def test_a_run_in_pieces_stop_commit_clone_resume(tmp_path):
     status = subprocess.run(["dvc", "status", "generate_experts@grasp"], cwd=second, env=_env(), capture_output=True,
                             text=True)
     assert "up to date" in status.stdout, status.stdout
+
+
+def test_a_stop_signal_during_a_tracking_store_write_is_raised_when_the_write_ends(tmp_path):
+    """A write cut in half kept the SQLite store locked and the stage's KILLED update waited 30 s on it: a
+    signal inside a store write stops the process only after the write, still with status 143."""
+    script = tmp_path / "write.py"
+    script.write_text(
+        "import os, signal\n"
+        "from spirob_olr import tracking\n"
+        "from spirob_olr.pipeline.stopping import arm_clean_stop\n"
+        "arm_clean_stop(with_parent=False)\n"
+        "with tracking._store_write():\n"
+        "    with tracking._store_write():\n"
+        "        os.kill(os.getpid(), signal.SIGTERM)\n"
+        "    print('inner write finished', flush=True)\n"
+        "print('after the writes', flush=True)\n")
+    run = subprocess.run([sys.executable, str(script)], env=_env(), capture_output=True, text=True, timeout=120)
+    assert run.returncode == 128 + signal.SIGTERM, run.stderr[-2000:]
+    assert "stopping: SIGTERM received" in run.stderr
+    assert "inner write finished" in run.stdout and "after the writes" not in run.stdout

@@ -103,12 +103,43 @@ def flatten_params(params: Mapping) -> dict[str, str]:
     return flat
 
 
+_writing = 0  # depth of nested _store_write blocks (main thread)
+_raise_after_write: BaseException | None = None
+
+
+@contextlib.contextmanager
+def _store_write():
+    """A write to the tracking store, which a stop signal must not cut in half: a write abandoned mid-way left
+    the SQLite store locked, and the stage's own KILLED update then waited out the lock (30 s and more). An
+    exception handed to :func:`raise_after_write` inside the block is raised when the outermost block ends."""
+    global _writing, _raise_after_write
+    _writing += 1
+    try:
+        yield
+    finally:
+        _writing -= 1
+    if not _writing and _raise_after_write is not None:
+        exc, _raise_after_write = _raise_after_write, None
+        raise exc
+
+
+def raise_after_write(exc: BaseException) -> bool:
+    """During a tracking-store write, keep ``exc`` to raise when the write ends and return True; else False
+    (the caller raises it). The stop handler (``pipeline/stopping.py``) calls it from the main thread."""
+    global _raise_after_write
+    if not _writing:
+        return False
+    _raise_after_write = exc
+    return True
+
+
 def _end_runs_down_to(run_id: str, status: str) -> None:
     """End the active runs (nested ones first) up to and including ``run_id`` with ``status``."""
-    while (active := mlflow.active_run()) is not None:
-        mlflow.end_run(status)
-        if active.info.run_id == run_id:
-            break
+    with _store_write():
+        while (active := mlflow.active_run()) is not None:
+            mlflow.end_run(status)
+            if active.info.run_id == run_id:
+                break
 
 
 @contextlib.contextmanager
@@ -135,8 +166,11 @@ def start_stage_run(stage_name: str, params: Mapping, tags: Mapping[str, object]
     see ``pipeline/stopping.py``); FAILED if it raises anything else. Call :func:`configure` first.
     """
     all_tags = {"stage": stage_name, **{str(k): str(v) for k, v in (tags or {}).items()}}
-    with _ended_by_outcome(mlflow.start_run(run_name=stage_name, tags=all_tags)) as run:
-        mlflow.log_params(flatten_params(params))
+    with _store_write():
+        run = mlflow.start_run(run_name=stage_name, tags=all_tags)
+    with _ended_by_outcome(run):
+        with _store_write():
+            mlflow.log_params(flatten_params(params))
         yield run
 
 
@@ -144,9 +178,12 @@ def start_stage_run(stage_name: str, params: Mapping, tags: Mapping[str, object]
 def nested_run(name: str, params: Mapping | None = None, tags: Mapping[str, object] | None = None):
     """A child run of the active run (one per condition), with ``params`` flattened; ends as :func:`start_stage_run`."""
     tags = {str(k): str(v) for k, v in (tags or {}).items()}
-    with _ended_by_outcome(mlflow.start_run(run_name=name, nested=True, tags=tags)) as run:
+    with _store_write():
+        run = mlflow.start_run(run_name=name, nested=True, tags=tags)
+    with _ended_by_outcome(run):
         if params:
-            mlflow.log_params(flatten_params(params))
+            with _store_write():
+                mlflow.log_params(flatten_params(params))
         yield run
 
 
@@ -168,7 +205,8 @@ def log_outputs(metrics: Mapping | None = None, artifacts: Iterable[str | Path] 
     """Log into the active run: ``metrics`` (nested keys joined with '.', values float) and each
     path of ``artifacts`` (a file, or a directory logged as a folder of its own name) under ``artifact_path``."""
     if metrics:
-        mlflow.log_metrics({k: float(v) for k, v in _flatten(metrics, "")}, step=step)
+        with _store_write():
+            mlflow.log_metrics({k: float(v) for k, v in _flatten(metrics, "")}, step=step)
     for path in map(Path, artifacts):
         if path.is_dir():
             folder = f"{artifact_path}/{path.name}" if artifact_path else path.name

@@ -13,6 +13,9 @@
 - at exit after such a stop, terminates any descendant process still alive (a worker nobody
   aborted), sparing the resource trackers, which exit by themselves with this process.
 
+A signal arriving during a write to the tracking store is raised when the write ends
+(:func:`~spirob_olr.tracking.raise_after_write`): a write cut in half kept the SQLite store locked.
+
 Records are written atomically (``parallel.write_json_atomic``), so a stop never leaves a
 half-written one.
 """
@@ -28,6 +31,8 @@ import threading
 import time
 
 import psutil
+
+from ..tracking import raise_after_write
 
 __all__ = ["StopRequested", "die_with_parent", "launcher", "terminate_descendants", "arm_clean_stop",
            "STOP_SIGNALS"]
@@ -124,7 +129,8 @@ def _on_stop_signal(signum: int, frame) -> None:
     # workers first: joblib would otherwise wait for the conditions they are running (a whole condition, on a
     # loaded machine tens of seconds); their records are written atomically, so a kill loses only unfinished work
     terminate_descendants(timeout_s=1.0)
-    raise StopRequested(signum)
+    if not raise_after_write(StopRequested(signum)):  # a tracking-store write in progress ends first
+        raise StopRequested(signum)
 
 
 def _reap_after_stop() -> None:
