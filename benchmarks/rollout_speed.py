@@ -37,10 +37,10 @@ range (min-max) beside it.
 One more row (model ``pipeline``, batch ``job``): the same efficiency figures (``eval_cpu_s`` through
 ``eff_cpu``) of one refinement job as the expert stage runs it, :func:`~spirob_olr.pipeline.jobs.refine_job`
 (CMA-ES from the neutral start, seed 0, ``stop_on_success``, its first ``benchmark.job_budget`` rollouts) on a
-throw condition, ``JOB_CONDITION``: throw jobs are over half the pipeline's job time (they run 1000-1500 rollouts,
-grasp jobs a median of 177), and the grasp condition above is solved within the first batch, with
-``nthread=1`` and ``nthread=threads``, interleaved over ``benchmark.job_repeats``
-repeats: its generations, the start point's lone rollout, the success re-checks and the kept solution's
+throw condition, ``JOB_CONDITION``, with ``nthread=1`` and ``nthread=threads``, interleaved over
+``benchmark.job_repeats`` repeats. A throw job, because throw jobs are over half the pipeline's job time (they
+run 1000-1500 rollouts, grasp jobs a median of 177) and the grasp condition above is solved within its first
+batch. The job's work: its generations, the start point's lone rollout, the success re-checks and the kept solution's
 re-run, CMA-ES's own Python work counting in ``python_fraction``. ``job_evaluations`` / ``job_success``: the
 record's rollouts counted against the budget and its verdict; ``job_rollouts_run`` / ``job_calls``: the
 rollouts ``mujoco.rollout`` ran (retention pushes and re-checks included) in how many calls; ``identical``:
@@ -203,14 +203,20 @@ def parallel_figures(cpu1, wall1, calls, cpun, walln, shares: list[np.ndarray], 
             "eff_cpu": med(eff_cpu), "eff_cpu_range": spread(eff_cpu)}
 
 
+def warm_up(problems, params: np.ndarray) -> None:
+    """Build each problem's re-check engine and start its engine's pool before anything is timed."""
+    for problem in problems:
+        problem.engine.finer(problem.verify_timestep_divisor).run(problem.commands(params)[:, :10],
+                                                                  problem.object_xz)
+        problem.rollout(params)
+
+
 def measure(cfg, params: np.ndarray, threads: int, repeats: int) -> dict:
     """The row of one model and batch (see the module docstring), ``repeats`` interleaved repeats."""
     spec = problem_spec_from_cfg(cfg)
     serial, threaded = RolloutEngine(spec.scene, nthread=1), RolloutEngine(spec.scene, nthread=threads)
     one, many = spec.problem(serial, CONDITION), spec.problem(threaded, CONDITION)
-    for engine in (serial, threaded):  # build the re-check engines and start the pools before timing
-        engine.finer(one.verify_timestep_divisor).run(one.commands(params[:2])[:, :10], one.object_xz)
-    many.rollout(params[:2])
+    warm_up([one, many], params[:2])
     commands = one.commands(params)
     n, steps = len(params), params.shape[0] * commands.shape[1]
     profiled, shares = rollout_shares(lambda: one.evaluate(params))
@@ -241,11 +247,9 @@ def measure_job(cfg, threads: int, repeats: int, budget: int) -> dict:
     spec = problem_spec_from_cfg(cfg)
     job = lambda nthread: refine_job(spec, JOB_CONDITION.to_dict(), budget, JOB_SEED, True,  # noqa: E731
                                      nthread=nthread)  # x0 None: the neutral start, as the experts run
-    warm = uniform_params(cfg, 2, 0)
-    for nthread in (1, threads):  # the job's cached engines, their re-check engines and pools, before timing
-        problem = spec.problem(cached_engine(spec.scene, nthread), JOB_CONDITION)
-        problem.engine.finer(problem.verify_timestep_divisor).run(problem.commands(warm)[:, :10], problem.object_xz)
-        problem.rollout(warm)
+    # the engines refine_job picks up (cached per thread count)
+    warm_up([spec.problem(cached_engine(spec.scene, k), JOB_CONDITION) for k in (1, threads)],
+            uniform_params(cfg, 2, 0))
     profiled, shares = rollout_shares(lambda: job(1))
     cpu1, wall1, calls, cpun, walln, records = ([] for _ in range(6))
     for _ in range(repeats):

@@ -130,11 +130,14 @@ def curve_warm_start(cfg: dict, spec: ProblemSpec, records: list[dict], size: in
     return WarmStart(model, xi, p)
 
 
-@benchmark_main("warmstart", choices={"starts": STARTS, "curve_starts": STARTS[2:]})
-def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
-    """Refine from every start, then the expert-count curve; print and report the tables and the targets."""
+def validate(opts: dict) -> None:
     if opts["candidates"] < 1:
         raise InputError(f"benchmark.candidates={opts['candidates']}: allowed: an integer >= 1")
+
+
+@benchmark_main("warmstart", choices={"starts": STARTS, "curve_starts": STARTS[2:]}, validate=validate)
+def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
+    """Refine from every start, then the expert-count curve; print and report the tables and the targets."""
     settings = list(cfg["profile"]["settings"])
     spec = problem_spec_from_cfg(cfg)  # built once, handed to every refinement
     records = training_records(read_expert_records(ROOT / "data" / "conditions", ROOT / "data" / "experts",
