@@ -29,19 +29,21 @@ subset (``model`` config) and the nearest experts taken from it.
         [benchmark.curve_starts=[mlp,nearest]] [benchmark.candidates=8]
         [benchmark.starts=[neutral,random,mlp,nearest,nearest_mirror,nearest_mirror_k]]
         [benchmark.subset_seed=0] [benchmark.held_out_seed=null] [benchmark.report_dir=reports/benchmarks]
-        [overrides...] [--multirun]
+        [benchmark.name=null] [overrides...] [--multirun]
 
 The default size is sized for at most 30 minutes on 2 cores; the pipeline's sizes are
 ``benchmark.n_grasp=30 benchmark.n_throw=8 benchmark.grasp_budget=1000 benchmark.throw_budget=1500``.
 
 A Hydra app (defaults: conf/benchmark/warmstart.yaml); --multirun sweeps, every job rewriting the report.
 Overrides are any config key, e.g. optimizer.sigma0=0.1. Writes reports/benchmarks/warmstart.{md,json}
-(with a held-out seed: warmstart_held_out.{md,json}).
+(with a held-out seed: warmstart_held_out.{md,json}; ``benchmark.name`` names another, so a run at another
+size does not overwrite the default one).
 """
 
 from __future__ import annotations
 
 import copy
+import re
 import tempfile
 import time
 from pathlib import Path
@@ -133,6 +135,8 @@ def curve_warm_start(cfg: dict, spec: ProblemSpec, records: list[dict], size: in
 def validate(opts: dict) -> None:
     if opts["candidates"] < 1:
         raise InputError(f"benchmark.candidates={opts['candidates']}: allowed: an integer >= 1")
+    if opts["name"] is not None and not re.fullmatch(r"[A-Za-z0-9_]+", str(opts["name"])):
+        raise InputError(f"benchmark.name={opts['name']!r}: allowed: null or letters, digits and _ (a file name)")
 
 
 @benchmark_main("warmstart", choices={"starts": STARTS, "curve_starts": STARTS[2:]}, validate=validate)
@@ -192,7 +196,7 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
              f"nearest experts taken on `grasp_experts` seeded grasp experts (seed {opts['subset_seed']}) plus every "
              f"throw expert. Total wall time {total / 60:.1f} min on this machine.\n\nTargets:\n\n"
              + "\n".join(f"- {v}" for v in verdicts))
-    name = "warmstart" if opts["held_out_seed"] is None else "warmstart_held_out"
+    name = opts["name"] or ("warmstart" if opts["held_out_seed"] is None else "warmstart_held_out")
     write_benchmark_report(name, cfg, with_options(opts, overrides, SIZE_KEYS), intro, rows + curve,
                            report_dir=opts["report_dir"], script="warmstart")
 

@@ -18,3 +18,4 @@ benchmark:
   subset_seed: 0                   # seed of the nested expert subsets
   held_out_seed: null              # null: the committed test sets; a seed: a held-out test set it draws
   report_dir: reports/benchmarks   # warmstart.{md,json} go here (relative: to the repository root)
+  name: null                       # the report's name (null: warmstart, or warmstart_held_out with a held-out seed)
