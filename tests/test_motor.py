@@ -82,8 +82,8 @@ def test_the_rollout_runs_what_the_motors_execute_and_the_export_needs_no_stretc
         n = len(trial.times_s)
         u = zoh_commands(trial.times_s, trial.displacement_mm, 320.0, engine.timestep, duration_s=n / 100.0,
                          motor=MOTOR)
-        # after the lead-in and the hold, the file's motors trail the optimizer's by one command period
-        lag = int(round((trial.profile_start_s + 0.01) / engine.timestep))
-        np.testing.assert_allclose(u[lag:lag + cmds.shape[1]], cmds[i], atol=1e-9)
+        # after the lead-in and the hold, the file's motors are the optimizer's, step for step (no delay)
+        start = int(round(trial.profile_start_s / engine.timestep))
+        np.testing.assert_allclose(u[start:start + cmds.shape[1]], cmds[i], atol=1e-9)
         replay = engine.run(u[None], problem.object_xz)
         np.testing.assert_allclose(replay.object_pos[0, -1], traj.object_pos[i, -1], atol=2e-3)

@@ -22,6 +22,13 @@ begins with a lead-in: both cables ramp together from slack to the
 profile's first value at the rate limit, then hold it for ``settle_s``
 (the body settles), then the profile follows. The lead-in is part of the
 file, so the re-verification in simulation executes it too.
+
+A profile of rate-limited motors (:func:`export_p` with a limited motor)
+is the motors' own trajectory, so the file sends at each tick the position
+one period ahead: motors moving toward it at their limit reach it at the
+next tick along the very path the optimizer simulated (both move at the
+limit and stop on arrival). Sending the positions themselves would delay
+the whole execution by one command period.
 """
 
 from __future__ import annotations
@@ -163,12 +170,15 @@ def lead_in(first_mm: np.ndarray, max_step_mm: float) -> np.ndarray:
 
 
 def export_profile(profile: Profile, horizon_s: float, stroke_mm: float, spec: ExportSpec,
-                   meta: Optional[dict] = None) -> ExportedTrial:
+                   meta: Optional[dict] = None, one_period_ahead: bool = False) -> ExportedTrial:
     """Stretch ``profile`` by the smallest admissible factor, sample it at ``spec.rate_hz`` and prepend the
     lead-in from slack.
 
-    A displacement outside [0, stroke_mm] is an error (the profile is not a
-    cable command), not something to clip silently.
+    one_period_ahead: the profile is where rate-limited motors commanded at
+    ``spec.rate_hz`` are; from ``profile_start_s`` each tick sends the next
+    tick's sample (the last is held), the motors then at the first one
+    (module docstring). A displacement outside [0, stroke_mm] is an error
+    (the profile is not a cable command), not something to clip silently.
     """
     if not (math.isfinite(horizon_s) and horizon_s > 0):
         raise HardwareError(f"horizon_s must be positive, got {horizon_s!r}")
@@ -191,7 +201,10 @@ def export_profile(profile: Profile, horizon_s: float, stroke_mm: float, spec: E
     mm = np.clip(mm, 0.0, stroke_mm)
     ramp = lead_in(mm[0], spec.max_rate_mm_s / spec.rate_hz)
     # the body settles at the first value before the profile starts (not needed from slack)
-    hold = np.repeat(mm[:1], int(round(spec.settle_s * spec.rate_hz)) if mm[0].max() > 0 else 0, axis=0)
+    n_hold = int(round(spec.settle_s * spec.rate_hz)) if mm[0].max() > 0 else 0
+    hold = np.repeat(mm[:1], max(n_hold, 1) if one_period_ahead else n_hold, axis=0)
+    if one_period_ahead:
+        mm = np.concatenate([mm[1:], mm[-1:]])
     full = np.concatenate([ramp, hold, mm])
     return ExportedTrial(times_s=np.arange(len(full)) / spec.rate_hz, displacement_mm=full, factor=float(factor),
                          horizon_s=float(horizon_s), rate_hz=float(spec.rate_hz), stroke_mm=float(stroke_mm),
@@ -201,9 +214,14 @@ def export_profile(profile: Profile, horizon_s: float, stroke_mm: float, spec: E
 
 def export_p(p, horizon_s: float, stroke_mm: float, spec: ExportSpec, phase_width: float = PHASE_WIDTH,
              meta: Optional[dict] = None, motor: Optional[MotorSpec] = None) -> ExportedTrial:
-    """:func:`export_profile` of the commands of a parameter vector p (24,) as ``motor`` executes them."""
+    """:func:`export_profile` of the commands of a parameter vector p (24,) as ``motor`` executes them; a
+    rate-limited motor's are sent one period ahead, which needs its command rate to be the file's."""
+    limited = motor is not None and motor.limited
+    if limited and not math.isclose(motor.command_rate_hz, spec.rate_hz):
+        raise HardwareError(f"hardware.export.rate_hz = {spec.rate_hz} must equal the motors' "
+                            f"actuation.motor.command_rate_hz = {motor.command_rate_hz}")
     return export_profile(displacement_profile(p, horizon_s, stroke_mm, phase_width, motor), horizon_s, stroke_mm,
-                          spec, meta)
+                          spec, meta, one_period_ahead=limited)
 
 
 def zoh_step_count(duration_s: float, dt: float) -> int:

@@ -101,6 +101,8 @@ def summarize(results: Sequence[dict], settings: Sequence[str], skipped: Mapping
             "sim_successes_unlimited_rate": int(sum(r["sim_unlimited_rate"]["success"] for r in rs)),
             "sim_successes": int(sum(r["sim"]["success"] for r in rs)),
             "video_successes": int(sum(r["video"]["success"] for r in rs)),
+            "refined_kept_sim": int(sum(refined_success(r) and r["sim"]["success"] for r in rs)),
+            "refined_kept_video": int(sum(refined_success(r) and r["video"]["success"] for r in rs)),
             "flagged": [r["trial_id"] for r in rs if refined_success(r) and not r["sim"]["success"]],
             "failed_in_refinement": [r["trial_id"] for r in rs if not refined_success(r)],
             "obstacle_trials": int(sum(bool(r["obstacle"] and r["obstacle"].get("placed")) for r in rs)),
@@ -223,6 +225,17 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
     lines += ["", "Direction errors and speeds are means over the trials with a release (the paper averages its "
               "ten executions per direction).", ""]
 
+    lines += ["## Refined successes the executed file keeps", "",
+              "Of the trials whose p succeeds as the refinement simulated it, the share that still succeeds when "
+              "the exported file is executed on the twin.", "",
+              "| setting | refined successes | kept: simulator's test on the file | kept: video |",
+              "| --- | --- | --- | --- |"]
+    for setting, t in S.items():
+        lines.append(f"| {setting} | {t['refined_successes']}/{t['n']} | "
+                     f"{_nn(t['refined_kept_sim'], t['refined_successes'])} | "
+                     f"{_nn(t['refined_kept_video'], t['refined_successes'])} |")
+    lines.append("")
+
     lines += ["## Export: 100 Hz, rate limit, temporal rescaling", "",
               f"Every profile is sampled at {hw_summary['rate_hz']:g} Hz and stretched in time by the smallest factor "
               f"that keeps both cables within {hw_summary['max_rate_mm_s']:g} mm/s (stroke "
@@ -246,8 +259,9 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
                       f"{hw_summary['motor_rate_limit_mm_s']:g} mm/s, `actuation.motor`), so it refined what they "
                       f"execute: {n_stretched} of {metrics['n_trials']} profiles needed a stretch (the stage "
                       "checks that none does), and the executed file differs from the refined rollout only by the "
-                      "lead-in from slack, the settling hold and a delay of one command period "
-                      f"({1000 / hw_summary['rate_hz']:g} ms: each sample is where the motors were at that tick)."]
+                      "lead-in from slack and the settling hold: each sample is where the motors are one command "
+                      f"period ({1000 / hw_summary['rate_hz']:g} ms) later, which they reach at the next tick along "
+                      "the path the optimizer simulated."]
     flagged = [x for t in S.values() for x in t["flagged"]]
     unrefined = [x for t in S.values() for x in t["failed_in_refinement"]]
     lines += ["", "Re-verification replays each file as the motors execute it (zero-order hold at 100 Hz, from "
