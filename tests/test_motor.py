@@ -8,7 +8,7 @@ import pytest
 from spirob_olr.actuation import DEFAULT_BOUNDS, MotorSpec, executed_commands, motor_positions, tendon_commands
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.hardware.export import export_p, sample_rate_mm_s, zoh_commands
-from spirob_olr.hardware.spec import ExportSpec
+from spirob_olr.hardware.spec import ExportSpec, HardwareError
 from spirob_olr.problem import Problem
 
 MOTOR = MotorSpec(command_rate_hz=100.0, rate_limit_mm_s=80.0, stroke_mm=320.0, start_limit=0.5)
@@ -87,3 +87,8 @@ def test_the_rollout_runs_what_the_motors_execute_and_the_export_needs_no_stretc
         np.testing.assert_allclose(u[start:start + cmds.shape[1]], cmds[i], atol=1e-9)
         replay = engine.run(u[None], problem.object_xz)
         np.testing.assert_allclose(replay.object_pos[0, -1], traj.object_pos[i, -1], atol=2e-3)
+
+
+def test_a_file_rate_other_than_the_motors_is_named_before_export():
+    with pytest.raises(HardwareError, match=r"hardware.export.rate_hz = 50.0 must equal .*command_rate_hz = 100.0"):
+        export_p(random_p(1, seed=0)[0], T, 320.0, ExportSpec(rate_hz=50.0), motor=MOTOR)
