@@ -115,3 +115,25 @@ def test_rollout_speed_times_a_refinement_job_beside_the_batches(tmp_path):
     assert job["eff_cpu"] > 0 and job["eval_cpu_s"] > 0
     assert job["rollouts_per_cpu_s"] is None and job["engine_over_bare"] is None
     assert batch["job_evaluations"] is None and batch["rollouts_per_cpu_s"] > 0
+
+
+def test_the_markdown_report_is_rebuilt_from_its_json_with_a_column_for_every_row_key(tmp_path):
+    """`python benchmarks/report_io.py DIR` rewrites each <name>.md and the index from the JSON alone; a key only
+    some rows have still gets its column ("-" where a row lacks it, an explicit None stays None); a report
+    from before the JSON named its script takes the longest benchmark name that prefixes its own."""
+    out = tmp_path / "reports"
+    out.mkdir()
+    report = {"benchmark": "solve_rate_seed7", "commit": "abc1234", "overrides": ["benchmark.seed=7"],
+              "run_at_utc": "2026-12-16 21:00", "timestep_s": 0.002, "intro": "Intro.",
+              "rows": [{"setting": "grasp", "success": "9/10", "limit": None},
+                       {"setting": "throw", "success": "4/5", "limit": None, "speed": 0.5}]}
+    (out / "solve_rate_seed7.json").write_text(json.dumps(report))
+    run = subprocess.run([sys.executable, str(ROOT / "benchmarks" / "report_io.py"), str(out)], capture_output=True,
+                         text=True, cwd=ROOT, timeout=60)
+    assert run.returncode == 0, run.stderr[-3000:]
+    md = (out / "solve_rate_seed7.md").read_text()
+    assert "`python benchmarks/solve_rate.py benchmark.seed=7`" in md
+    assert "Commit abc1234, run 2026-12-16 21:00 UTC, configured timestep 2 ms." in md
+    assert "| setting | success | limit | speed |" in md
+    assert "| grasp | 9/10 | None | - |" in md and "| throw | 4/5 | None | 0.5 |" in md
+    assert md in (tmp_path / "reports.md").read_text()
