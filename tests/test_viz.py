@@ -198,6 +198,24 @@ def test_release_velocities_refuse_a_factory_that_does_not_reproduce_the_run(fac
     other = dict(record, outcome={**same["outcome"], "release_speed_mps": 1.01 * speed})
     with pytest.raises(ValueError, match="same config"):
         release_velocities(factory, [other])
+    # another CPU's round-off is not another config: a committed throw replayed 5e-7 (relative) off
+    cpu = dict(record, outcome={**same["outcome"], "release_speed_mps": (1 + 5e-7) * speed})
+    assert np.isfinite(release_velocities(factory, [cpu])).all()
+
+
+def test_a_map_is_byte_identical_when_a_replay_differs_by_round_off(reach, units, tmp_path):
+    # arrows are drawn at 1 mm/s, so a replay's round-off on another CPU (5e-7 relative measured,
+    # docs/decisions.md), here exaggerated to 0.3 mm/s, leaves the figure file as it was
+    records = throw_records(45.0)[:2]
+    files = []
+    for k, dv in enumerate((0.0, 3e-4)):
+        v = np.array([[0.2001, 0.3002], [-0.4001 + dv, 0.6002 + dv]])
+        fig = plot_workspace_map(records, reach, units, release_velocity=v)
+        (q,) = by_gid(fig.axes[0].collections, "release_velocity")
+        np.testing.assert_array_equal(np.column_stack([q.U, q.V]), [[0.2, 0.3], [-0.4, 0.6]])
+        files.append(tmp_path / f"map{k}.png")
+        fig.savefig(files[-1])
+    assert files[0].read_bytes() == files[1].read_bytes()
 
 
 # ---------------------------------------------------------------- sequences and command profiles

@@ -68,7 +68,11 @@ def _check_velocity(release_velocity, n: int) -> Optional[np.ndarray]:
 
 
 def _draw_release_arrows(ax, xy: np.ndarray, ok: np.ndarray, v: np.ndarray, arrow_m: float) -> None:
-    """Quiver of the finite release velocities; length proportional to speed, median speed = ``arrow_m``."""
+    """Quiver of the finite release velocities; length proportional to speed, median speed = ``arrow_m``.
+
+    Velocities are drawn rounded to 1 mm/s (far below a pixel): a replay on another CPU differs in the last
+    digits (5e-7 relative measured, docs/decisions.md), and the figure file must not."""
+    v = np.round(v, 3)
     has = np.all(np.isfinite(v), axis=1)
     if not has.any():
         return
