@@ -225,29 +225,34 @@ def print_row(r: dict) -> None:
 
 
 def targets(rows: list[dict]) -> list[str]:
-    """The issue's targets, judged on the rows, for every start that has a neutral and an mlp row to compare."""
+    """The issue's targets, judged on the rows: a start against the neutral one where both ran, the MLP against
+    the random start where both ran; one line per judged (setting, start), or a line saying none could be."""
     by = {(r["setting"], r["start"]): r for r in rows}
     out = []
     for (setting, start), r in by.items():
         neutral, random_, mlp = by.get((setting, "neutral")), by.get((setting, "random")), by.get((setting, "mlp"))
-        if start in ("neutral", "random") or neutral is None:
+        if start in ("neutral", "random"):
             continue
-        ratio = r["median_rollouts"] / neutral["median_rollouts"]
-        speed = ("n/a: the neutral start solved none" if np.isnan(neutral["median_rollouts"]) else
-                 "met" if ratio <= 0.7 else "not met")
-        floor = 0.7 if setting == "grasp" else 0.3
-        line = (f"{setting} / {start}: median rollouts {r['median_rollouts']:.0f} vs neutral "
-                f"{neutral['median_rollouts']:.0f} (x{ratio:.2f}; target <= 0.7: {speed})"
-                f"; refined {r['refined_success']} vs neutral {neutral['refined_success']} (target >=: "
-                f"{'met' if r['refined_rate'] >= neutral['refined_rate'] else 'not met'}); direct "
-                f"{r['direct_success']} (target >= {floor:.0%}: {'met' if r['direct_rate'] >= floor else 'not met'})")
+        parts = []
+        if neutral is not None:
+            ratio = r["median_rollouts"] / neutral["median_rollouts"]
+            speed = ("n/a: the neutral start solved none" if np.isnan(neutral["median_rollouts"]) else
+                     "met" if ratio <= 0.7 else "not met")
+            floor = 0.7 if setting == "grasp" else 0.3
+            parts += [f"median rollouts {r['median_rollouts']:.0f} vs neutral {neutral['median_rollouts']:.0f} "
+                      f"(x{ratio:.2f}; target <= 0.7: {speed})",
+                      f"refined {r['refined_success']} vs neutral {neutral['refined_success']} (target >=: "
+                      f"{'met' if r['refined_rate'] >= neutral['refined_rate'] else 'not met'})",
+                      f"direct {r['direct_success']} (target >= {floor:.0%}: "
+                      f"{'met' if r['direct_rate'] >= floor else 'not met'})"]
         if start == "mlp" and random_ is not None:
-            line += (f"; vs random: refined {r['refined_success']} vs {random_['refined_success']}, mean rollouts "
-                     f"{r['mean_rollouts_fail_at_budget']:.0f} vs {random_['mean_rollouts_fail_at_budget']:.0f}")
-        elif mlp is not None:
-            line += f"; vs mlp median {mlp['median_rollouts']:.0f}, refined {mlp['refined_success']}"
-        out.append(line)
-    return out
+            parts.append(f"vs random: refined {r['refined_success']} vs {random_['refined_success']}, mean rollouts "
+                         f"{r['mean_rollouts_fail_at_budget']:.0f} vs {random_['mean_rollouts_fail_at_budget']:.0f}")
+        elif mlp is not None and neutral is not None:
+            parts.append(f"vs mlp median {mlp['median_rollouts']:.0f}, refined {mlp['refined_success']}")
+        if parts:
+            out.append(f"{setting} / {start}: " + "; ".join(parts))
+    return out or ["none judged: the starts include neither the neutral start nor both mlp and random"]
 
 
 if __name__ == "__main__":

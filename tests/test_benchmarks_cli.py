@@ -137,3 +137,21 @@ def test_the_markdown_report_is_rebuilt_from_its_json_with_a_column_for_every_ro
     assert "| setting | success | limit | speed |" in md
     assert "| grasp | 9/10 | None | - |" in md and "| throw | 4/5 | None | 0.5 |" in md
     assert md in (tmp_path / "reports.md").read_text()
+
+
+def test_warmstart_targets_compare_the_mlp_with_random_without_a_neutral_row(monkeypatch):
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    from warmstart import targets
+
+    def row(start, refined, rate, mean):
+        return {"setting": "throw45", "start": start, "refined_success": refined, "refined_rate": rate,
+                "mean_rollouts_fail_at_budget": mean, "median_rollouts": float("nan"), "direct_success": "0/5",
+                "direct_rate": 0.0}
+
+    assert targets([row("random", "1/5", 0.2, 1251), row("mlp", "2/5", 0.4, 1104)]) == [
+        "throw45 / mlp: vs random: refined 2/5 vs 1/5, mean rollouts 1104 vs 1251"]
+    assert targets([row("random", "1/5", 0.2, 1251)]) == [
+        "none judged: the starts include neither the neutral start nor both mlp and random"]
+    lines = targets([row("neutral", "0/5", 0.0, 1500), row("random", "1/5", 0.2, 1251), row("mlp", "2/5", 0.4, 1104)])
+    assert len(lines) == 1 and lines[0].startswith("throw45 / mlp: median rollouts nan vs neutral nan")
+    assert "refined 2/5 vs neutral 0/5 (target >=: met)" in lines[0] and lines[0].endswith("1104 vs 1251")
