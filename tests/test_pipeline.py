@@ -6,6 +6,7 @@ import os
 import shutil
 import subprocess
 import sys
+from concurrent.futures import ThreadPoolExecutor
 from pathlib import Path
 
 import numpy as np
@@ -135,11 +136,13 @@ def _metrics(dst: Path) -> dict:
 
 @pytest.mark.slow
 def test_smoke_pipeline_reproduces(tmp_path):
-    """dvc repro of the smoke profile twice in two copies: the rerun does nothing, metrics are identical."""
+    """dvc repro of the smoke profile in two copies at once: the rerun does nothing, metrics are identical."""
     a, b = tmp_path / "a", tmp_path / "b"
-    out = _smoke(a)
+    # side by side: each run keeps about one core busy (one joblib worker; imports and DVC are serial), so two
+    # take little more wall time than one, and equal metrics then also show that load does not change a result
+    with ThreadPoolExecutor(2) as pool:
+        out, _ = pool.map(_smoke, (a, b))
     assert "Data and pipelines are up to date" in out
-    _smoke(b)
     assert _metrics(a) == _metrics(b)
     metrics = _metrics(a)
     params = yaml.safe_load((a / "params.yaml").read_text())
