@@ -19,6 +19,14 @@ and p moved by ``benchmark.floor_perturbation`` of each box width (random
 sign, seeded): what any perturbation of a contact-rich rollout does, which no
 timestep can bring the dt / 4 comparison below.
 
+The ``free_*`` columns are the criteria's figures over the rollouts that do
+not co-contract: co-contracted means both cables above half the motor force
+limit (``robot.tendon_max_force_n``) at once for more than 10 % of the
+horizon, at dt. Pulling both cables of the straight-ish body at the force
+limit compresses the chain, which then buckles; which way it goes is decided
+by small differences, the timestep's among them (docs/decisions.md,
+2026-12-22), so the split shows how much of the dt / 4 difference is that.
+
     python benchmarks/timestep_sensitivity.py [benchmark.samples=144] [benchmark.timesteps_s=[0.001,0.002,0.003]]
         [benchmark.seed=0] [benchmark.floor_perturbation=1e-9] [benchmark.report_dir=reports/benchmarks]
         [overrides...] [--multirun]
@@ -45,34 +53,53 @@ THROWS = [TaskCondition.throw(0.10, 0.20, 90.0, 0.24), TaskCondition.throw(-0.10
           TaskCondition.throw(0.05, 0.30, 135.0, 0.18), TaskCondition.throw(-0.15, 0.25, 90.0, 0.24)]
 GRASPS = [TaskCondition.grasp(-0.04, 0.40), TaskCondition.grasp(0.12, 0.15)]
 MAX_MEDIAN_DIRECTION_DEG, MIN_WITHIN_5_DEG, MAX_GRASP_END_MM = 1.5, 0.90, 2.0
+COCONTRACTION_TENSION, COCONTRACTION_SHARE = 0.5, 0.10  # of the force limit; of the horizon
+
+
+def cocontracted(traj, max_force_n: float) -> np.ndarray:
+    """(n,) bool: both cables above ``COCONTRACTION_TENSION`` of ``max_force_n`` (N) at once for more than
+    ``COCONTRACTION_SHARE`` of the rollout's steps."""
+    both = (traj.tendon_force > COCONTRACTION_TENSION * max_force_n).all(axis=-1)
+    return both.mean(axis=1) > COCONTRACTION_SHARE
 
 
 def rollouts(spec: ProblemSpec, nthread: int, timestep_s: float, params: np.ndarray,
-             log: ProgressLog) -> tuple[list, list]:
-    """(release velocities (n, 2) per throw condition, end states (n, N + 1, 2) m per grasp condition) at
-    ``timestep_s`` (s); ``log`` counts each condition's batch."""
+             log: ProgressLog) -> tuple[list, list, np.ndarray]:
+    """(release velocities (n, 2) per throw condition, end states (n, N + 1, 2) m per grasp condition,
+    co-contracted (n,) bool per condition, throws then grasps) at ``timestep_s`` (s); ``log`` counts each
+    condition's batch."""
     scene = dataclasses.replace(spec.scene, sim=dataclasses.replace(spec.scene.sim, timestep_s=timestep_s))
     engine = RolloutEngine(scene, nthread=nthread)
-    releases, ends = [], []
-    for c in THROWS:
-        releases.append(release_velocity_of(spec.problem(engine, c).rollout(params)))
-        log.update()
-    for c in GRASPS:
+    releases, ends, masks = [], [], []
+    for c in THROWS + GRASPS:
         traj = spec.problem(engine, c).rollout(params)
-        ends.append(np.concatenate([traj.body[:, -1], traj.object_pos[:, -1, None]], axis=1))
+        if c.is_throw:
+            releases.append(release_velocity_of(traj))
+        else:
+            ends.append(np.concatenate([traj.body[:, -1], traj.object_pos[:, -1, None]], axis=1))
+        masks.append(cocontracted(traj, scene.design.tendon_max_force_n))
         log.update()
-    return releases, ends
+    return releases, ends, np.array(masks)
 
 
-def differences(a: tuple[list, list], b: tuple[list, list]) -> tuple[np.ndarray, np.ndarray]:
+def differences(a: tuple, b: tuple, keep: np.ndarray) -> tuple[np.ndarray, np.ndarray]:
     """(release-direction differences (deg) over the rollouts releasing faster than 0.1 m/s in ``a`` and at all
-    in ``b``, grasp end-state differences (mm), max over the object and body samples) of two :func:`rollouts`."""
+    in ``b``, grasp end-state differences (mm), max over the object and body samples) of two :func:`rollouts`,
+    over the rollouts ``keep`` ((n_conditions, n) bool, throws then grasps) selects."""
     diffs = []
-    for v1, v2 in zip(a[0], b[0], strict=True):
-        ok = (np.linalg.norm(v1, axis=1) > 0.1) & (np.linalg.norm(v2, axis=1) > 0)  # False for NaN
+    for v1, v2, k in zip(a[0], b[0], keep[:len(a[0])], strict=True):
+        ok = (np.linalg.norm(v1, axis=1) > 0.1) & (np.linalg.norm(v2, axis=1) > 0) & k  # False for NaN
         diffs.append(release_direction_error_deg(v1[ok], v2[ok]))  # angle between the two release velocities
-    end_mm = [1e3 * np.linalg.norm(e1 - e2, axis=-1).max(axis=1) for e1, e2 in zip(a[1], b[1], strict=True)]
+    end_mm = [1e3 * np.linalg.norm(e1[k] - e2[k], axis=-1).max(axis=1)
+              for e1, e2, k in zip(a[1], b[1], keep[len(a[0]):], strict=True)]
     return np.concatenate(diffs), np.concatenate(end_mm)
+
+
+def meets(row: dict, prefix: str = "") -> bool:
+    """Whether the figures of ``row`` (keys prefixed by ``prefix``) meet the three criteria."""
+    return bool(row[f"{prefix}median_direction_deg"] <= MAX_MEDIAN_DIRECTION_DEG
+                and row[f"{prefix}within_5_deg"] >= MIN_WITHIN_5_DEG
+                and row[f"{prefix}median_grasp_end_mm"] <= MAX_GRASP_END_MM)
 
 
 def figures(diff: np.ndarray, end_mm: np.ndarray, prefix: str = "") -> dict:
@@ -80,19 +107,22 @@ def figures(diff: np.ndarray, end_mm: np.ndarray, prefix: str = "") -> dict:
     return {f"{prefix}releases": int(diff.size),
             f"{prefix}median_direction_deg": float(np.median(diff)) if diff.size else float("nan"),
             f"{prefix}within_5_deg": float(np.mean(diff < 5)) if diff.size else float("nan"),
-            f"{prefix}median_grasp_end_mm": float(np.median(end_mm))}
+            f"{prefix}median_grasp_end_mm": float(np.median(end_mm)) if end_mm.size else float("nan")}
 
 
 def measure(spec: ProblemSpec, nthread: int, dt: float, params: np.ndarray, moved: np.ndarray,
             log: ProgressLog) -> dict:
     """The row of ``dt``: ``params`` at dt against dt / 4, and against ``moved`` (perturbed params) at dt."""
     at_dt = rollouts(spec, nthread, dt, params, log)
-    diff, end_mm = differences(at_dt, rollouts(spec, nthread, dt / 4, params, log))
+    at_quarter, everyone = rollouts(spec, nthread, dt / 4, params, log), np.ones_like(at_dt[2])
+    diff, end_mm = differences(at_dt, at_quarter, everyone)
     row = {"dt_ms": dt * 1e3, **figures(diff, end_mm), "p90_grasp_end_mm": float(np.percentile(end_mm, 90))}
-    row["meets_criteria"] = bool(row["median_direction_deg"] <= MAX_MEDIAN_DIRECTION_DEG
-                                 and row["within_5_deg"] >= MIN_WITHIN_5_DEG
-                                 and row["median_grasp_end_mm"] <= MAX_GRASP_END_MM)
-    return {**row, **figures(*differences(at_dt, rollouts(spec, nthread, dt, moved, log)), prefix="floor_")}
+    row["meets_criteria"] = meets(row)
+    row["cocontracted_share"] = float(at_dt[2].mean())
+    row.update(figures(*differences(at_dt, at_quarter, ~at_dt[2]), prefix="free_"))
+    row["free_meets_criteria"] = meets(row, "free_")
+    return {**row, **figures(*differences(at_dt, rollouts(spec, nthread, dt, moved, log), everyone),
+                             prefix="floor_")}
 
 
 def validate(opts: dict) -> None:
@@ -122,9 +152,16 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
                   f"{'meets' if row['meets_criteria'] else 'misses'} the criteria; floor (p moved "
                   f"{opts['floor_perturbation']:g} of the box, same dt): median direction "
                   f"{row['floor_median_direction_deg']:.2f} deg, within 5 deg {row['floor_within_5_deg']:.2f}, grasp "
-                  f"end {row['floor_median_grasp_end_mm']:.2f} mm", flush=True)
+                  f"end {row['floor_median_grasp_end_mm']:.2f} mm; without the {row['cocontracted_share']:.0%} "
+                  f"co-contracted rollouts: {row['free_releases']} releases, median direction "
+                  f"{row['free_median_direction_deg']:.2f} deg, within 5 deg {row['free_within_5_deg']:.2f}, grasp end "
+                  f"{row['free_median_grasp_end_mm']:.2f} mm, {'meets' if row['free_meets_criteria'] else 'misses'}",
+                  flush=True)
     passing = [r["dt_ms"] for r in rows if r["meets_criteria"]]
     verdict = f"largest dt meeting all criteria: {max(passing):.2f} ms" if passing else "no dt meets all criteria"
+    free = [r["dt_ms"] for r in rows if r["free_meets_criteria"]]
+    verdict += (f"; without co-contraction: largest dt meeting them {max(free):.2f} ms" if free
+                else "; without co-contraction: none either")
     print(verdict)
     motor = cfg["actuation"]["motor"]
     write_benchmark_report(
@@ -136,7 +173,11 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
                f"{MAX_MEDIAN_DIRECTION_DEG} deg, >= {MIN_WITHIN_5_DEG:.0%} within 5 deg, median grasp end-state "
                f"difference <= {MAX_GRASP_END_MM} mm, each against dt / 4. {verdict}. The floor_ columns compare "
                f"p with p moved {opts['floor_perturbation']:g} of each box width (seed {opts['seed'] + 1}) at the "
-               "same dt: the spread any perturbation causes, which a finer timestep cannot remove."),
+               "same dt: the spread any perturbation causes, which a finer timestep cannot remove. The free_ "
+               "columns: the same figures without the co-contracted rollouts (both cables above "
+               f"{COCONTRACTION_TENSION:.0%} of the {cfg['robot']['tendon_max_force_n']} N force limit for more than "
+               f"{COCONTRACTION_SHARE:.0%} of the horizon at dt; cocontracted_share: their share), where the "
+               "compressed body buckles one way or the other."),
         rows=rows, report_dir=opts["report_dir"])
 
 
