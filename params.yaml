@@ -233,7 +233,7 @@ hardware:
     width_px: 320
     height_px: 320
     fps: 100.0
-    execution_fps: 25.0
+    execution_fps: 100.0
     post_roll_s: 1.0
     grid_spacing_m: 0.02
     grid_line_width_m: 0.0015

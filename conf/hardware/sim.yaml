@@ -28,7 +28,8 @@ camera:               # the twin's overhead camera (the MJCF "overhead" camera) 
   width_px: 320
   height_px: 320
   fps: 100.0              # validation clips (unscaled rollouts, fast releases) and `spirob-olr render`
-  execution_fps: 25.0     # executions of exported trials (they last tens of seconds to minutes)
+  execution_fps: 100.0    # executions of exported trials: with the motors simulated every file lasts 6 s (a
+                          # 0.4 m/s release slides 2-3 frames at 25 fps; docs/decisions.md, 2026-12-22)
   post_roll_s: 1.0        # executions are filmed on after the file's last command, motors holding it (the video
                           # only: the verdict is the file's). A released object slides v / (mu g) to rest: 0.07-0.34 s
                           # at 0.2-1 m/s with mu = object.table_friction = 0.3; 1 s adds rest frames (the judge works

@@ -135,8 +135,8 @@ class CameraSpec:
     width_px, height_px: frame size (multiples of 16, for the H.264 encoder);
     fps: frame rate of the twin's camera for short clips (the estimator's
     validation on unscaled rollouts, ``spirob-olr render``); execution_fps:
-    its frame rate for executions of exported trials (rate-limited trials
-    last tens of seconds to minutes; frames cost ~15 ms each here);
+    its frame rate for executions of exported trials (frames cost ~15 ms
+    each here; a stretched trial can last minutes);
     post_roll_s: how long the twin keeps simulating and filming an
     execution after the file's last command, the motors holding it (a real
     camera keeps filming after the motors stop: a release at the end of the
@@ -156,7 +156,7 @@ class CameraSpec:
     width_px: int = 320
     height_px: int = 320
     fps: float = 100.0
-    execution_fps: float = 25.0
+    execution_fps: float = 100.0
     post_roll_s: float = 1.0
     grid_spacing_m: float = 0.02
     grid_line_width_m: float = 0.0015
