@@ -1,4 +1,4 @@
-"""Shared by the benchmarks: their Hydra app, their random parameter draws, and their reports.
+"""Shared by the benchmarks: their Hydra app, their random parameter draws, a rollout measure, and their reports.
 
 Every benchmark is a Hydra app (:func:`benchmark_main`) on conf/benchmark/<name>.yaml: the pipeline's config
 (conf/config.yaml) plus the benchmark's own options under ``benchmark:``, with Hydra's command line, e.g.
@@ -142,6 +142,17 @@ def with_options(opts: Mapping[str, Any], overrides: Sequence[str], keys: Sequen
     given = {f"benchmark.{key}" for key in keys}
     return ([f"benchmark.{key}={override_text(opts[key])}" for key in keys]
             + [o for o in overrides if o.partition("=")[0] not in given])
+
+
+COCONTRACTION_TENSION, COCONTRACTION_SHARE = 0.5, 0.10  # of the force limit; of the horizon
+
+
+def cocontracted(traj, max_force_n: float) -> np.ndarray:
+    """(nbatch,) bool: a Trajectory's two cables both above ``COCONTRACTION_TENSION`` of the motor force limit
+    ``max_force_n`` (N) at once for more than ``COCONTRACTION_SHARE`` of its steps. Pulled together that hard, the
+    cables compress the body, which buckles one way or the other (docs/decisions.md, 2026-12-22)."""
+    both = (traj.tendon_force > COCONTRACTION_TENSION * max_force_n).all(axis=-1)
+    return both.mean(axis=1) > COCONTRACTION_SHARE
 
 
 def uniform_params(cfg: Mapping[str, Any], n: int, seed: int) -> np.ndarray:

@@ -11,7 +11,9 @@ Each model draws, uniformly and independently (seeded):
 * object start, shifted by [-5, 5] mm in x and in z.
 
 Prints and reports the share of successes that still succeed, per setting
-and per model. No target yet (issue 20): the next step is to optimize for it.
+and per model, and split by whether the kept p co-contracts on the nominal
+model (both cables near the force limit at once, ``report_io.cocontracted``).
+No target yet (issue 20): the next step is to optimize for it.
 
     python benchmarks/robustness.py [benchmark.models=8] [benchmark.seed=0] [benchmark.results=results/refine_eval]
         [benchmark.report_dir=reports/benchmarks] [overrides...] [--multirun]
@@ -26,7 +28,14 @@ import dataclasses
 
 import numpy as np
 
-from report_io import ROOT, benchmark_main, write_benchmark_report
+from report_io import (
+    COCONTRACTION_SHARE,
+    COCONTRACTION_TENSION,
+    ROOT,
+    benchmark_main,
+    cocontracted,
+    write_benchmark_report,
+)
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.pipeline.parallel import read_record
@@ -66,6 +75,12 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
         records[setting] = [r for r in rs if r["success"]]
         if not rs:
             raise SystemExit(f"no refinement records under {folder}: run `dvc repro refine_eval` first")
+    nominal = problem_spec_from_cfg(cfg)
+    nominal_engine = RolloutEngine(nominal.scene, nthread=cfg["parallel"]["nthread"])
+    squeezed = {s: [bool(cocontracted(nominal.problem(nominal_engine, TaskCondition.from_dict(r["condition"]))
+                                      .rollout(np.asarray(r["p"])[None]), nominal.scene.design.tendon_max_force_n)[0])
+                    for r in rs] for s, rs in records.items()}
+    kept_by = {s: {True: 0, False: 0} for s in records}  # co-contracted or not -> kept over all models
     rng = np.random.default_rng(opts["seed"])
     models = [perturbation(rng) for _ in range(opts["models"])]
     rows = []
@@ -75,9 +90,11 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
             engine = RolloutEngine(spec.scene, nthread=cfg["parallel"]["nthread"])
             row = {"model": m, **{key: round(float(v), 3) for key, v in k.items()}}
             for setting, rs in records.items():
-                kept = sum(judge_kept(spec.problem(engine, shifted(TaskCondition.from_dict(r["condition"]), k)),
-                                      np.asarray(r["p"])).success for r in rs)
-                row[setting] = f"{kept}/{len(rs)}"
+                ok = [judge_kept(spec.problem(engine, shifted(TaskCondition.from_dict(r["condition"]), k)),
+                                 np.asarray(r["p"])).success for r in rs]
+                for flag, success in zip(squeezed[setting], ok, strict=True):
+                    kept_by[setting][flag] += int(success)
+                row[setting] = f"{sum(ok)}/{len(rs)}"
             rows.append(row)
             print(" ".join(f"{key}={val}" for key, val in row.items()), flush=True)
             log.update()
@@ -85,13 +102,23 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     share = ", ".join(f"{s} {total[s]}/{len(records[s]) * len(models)} "
                       f"({total[s] / max(1, len(records[s]) * len(models)):.0%})" for s in records)
     print("still succeeding:", share)
+
+    def split(s: str, flag: bool) -> str:
+        n = sum(f == flag for f in squeezed[s]) * len(models)
+        return f"{kept_by[s][flag]}/{n}" + (f" ({kept_by[s][flag] / n:.0%})" if n else "")
+
+    by_squeeze = "; ".join(f"{s} co-contracted {split(s, True)}, others {split(s, False)}" for s in records)
+    print("still succeeding, by co-contraction of the kept p on the nominal model:", by_squeeze)
     write_benchmark_report(
         "robustness", cfg, overrides,
         intro=(f"The verified successes of {opts['results']} (per setting: "
                f"{', '.join(f'{s} {len(rs)}' for s, rs in records.items())}) judged again on {len(models)} perturbed "
                f"models (seed {opts['seed']}; factors per model in the table: robot and object mass x[0.8, 1.2], joint "
                f"stiffness x[0.8, 1.2], friction x[0.7, 1.3], object start +-5 mm). Still succeeding over all "
-               f"models: {share}."),
+               f"models: {share}. Split by whether the kept p co-contracts on the nominal model (both cables above "
+               f"{COCONTRACTION_TENSION:.0%} of the motor force limit at once for more than {COCONTRACTION_SHARE:.0%} "
+               "of the horizon, where the compressed body "
+               f"buckles): {by_squeeze}."),
         rows=rows, report_dir=opts["report_dir"])
 
 

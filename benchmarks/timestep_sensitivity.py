@@ -41,7 +41,14 @@ import dataclasses
 
 import numpy as np
 
-from report_io import benchmark_main, uniform_params, write_benchmark_report
+from report_io import (
+    COCONTRACTION_SHARE,
+    COCONTRACTION_TENSION,
+    benchmark_main,
+    cocontracted,
+    uniform_params,
+    write_benchmark_report,
+)
 from spirob_olr.cli import InputError
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import ProblemSpec, bounds_from_cfg, problem_spec_from_cfg
@@ -53,14 +60,6 @@ THROWS = [TaskCondition.throw(0.10, 0.20, 90.0, 0.24), TaskCondition.throw(-0.10
           TaskCondition.throw(0.05, 0.30, 135.0, 0.18), TaskCondition.throw(-0.15, 0.25, 90.0, 0.24)]
 GRASPS = [TaskCondition.grasp(-0.04, 0.40), TaskCondition.grasp(0.12, 0.15)]
 MAX_MEDIAN_DIRECTION_DEG, MIN_WITHIN_5_DEG, MAX_GRASP_END_MM = 1.5, 0.90, 2.0
-COCONTRACTION_TENSION, COCONTRACTION_SHARE = 0.5, 0.10  # of the force limit; of the horizon
-
-
-def cocontracted(traj, max_force_n: float) -> np.ndarray:
-    """(n,) bool: both cables above ``COCONTRACTION_TENSION`` of ``max_force_n`` (N) at once for more than
-    ``COCONTRACTION_SHARE`` of the rollout's steps."""
-    both = (traj.tendon_force > COCONTRACTION_TENSION * max_force_n).all(axis=-1)
-    return both.mean(axis=1) > COCONTRACTION_SHARE
 
 
 def rollouts(spec: ProblemSpec, nthread: int, timestep_s: float, params: np.ndarray,
