@@ -7,6 +7,7 @@ import subprocess
 import sys
 from pathlib import Path
 
+import numpy as np
 import pytest
 import yaml
 
@@ -155,3 +156,18 @@ def test_warmstart_targets_compare_the_mlp_with_random_without_a_neutral_row(mon
     lines = targets([row("neutral", "0/5", 0.0, 1500), row("random", "1/5", 0.2, 1251), row("mlp", "2/5", 0.4, 1104)])
     assert len(lines) == 1 and lines[0].startswith("throw45 / mlp: median rollouts nan vs neutral nan")
     assert "refined 2/5 vs neutral 0/5 (target >=: met)" in lines[0] and lines[0].endswith("1104 vs 1251")
+
+
+def test_cocontraction_flags_both_cables_pulled_in_not_one(engine, monkeypatch):
+    """report_io.cocontracted: both cables pulled in past taut load both motors to their force limit (the body is
+    compressed); pulling one cable bends the body with the other slack."""
+    monkeypatch.syspath_prepend(str(ROOT / "benchmarks"))
+    from report_io import cocontracted
+
+    nstep = engine.nstep_for(0.5)
+    both = np.full((nstep, 2), 1.0)
+    one = np.column_stack([np.ones(nstep), np.zeros(nstep)])
+    traj = engine.run(np.stack([both, one]), np.array([0.3, 0.0]))  # the object out of reach
+    limit = engine.scene.design.tendon_max_force_n
+    assert traj.tendon_force[0, -1].min() > 0.9 * limit and traj.tendon_force[1, -1, 1] < 0.1 * limit
+    assert cocontracted(traj, limit).tolist() == [True, False]
