@@ -158,9 +158,10 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
                   flush=True)
     passing = [r["dt_ms"] for r in rows if r["meets_criteria"]]
     verdict = f"largest dt meeting all criteria: {max(passing):.2f} ms" if passing else "no dt meets all criteria"
-    free = [r["dt_ms"] for r in rows if r["free_meets_criteria"]]
-    verdict += (f"; without co-contraction: largest dt meeting them {max(free):.2f} ms" if free
-                else "; without co-contraction: none either")
+    free = [r for r in rows if r["free_meets_criteria"]]
+    largest = max(free, key=lambda r: r["dt_ms"]) if free else None
+    verdict += (f"; without co-contraction: largest dt meeting them {largest['dt_ms']:.2f} ms (on "
+                f"{largest['free_releases']} releases)" if free else "; without co-contraction: none either")
     print(verdict)
     motor = cfg["actuation"]["motor"]
     write_benchmark_report(
