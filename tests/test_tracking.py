@@ -160,3 +160,19 @@ def test_git_commit_names_head_and_whether_tracked_files_changed(tmp_path):
     assert tracking.git_commit(tmp_path) == {"git_commit": head, "git_dirty": "false"}
     (tmp_path / "a.txt").write_text("2")
     assert tracking.git_commit(tmp_path)["git_dirty"] == "true"
+
+
+def test_a_stop_inside_a_nested_run_waits_for_the_block_then_ends_it_killed(store):
+    """A stop signal during a nested run's block (all of it store writes) is held until the block ends, as the
+    stop handler does (tracking.raise_after_write), so the block's logging completes and the run ends KILLED."""
+    from spirob_olr.pipeline.stopping import StopRequested
+
+    uri, _ = store
+    with pytest.raises(StopRequested), tracking.start_stage_run("stopped-mid-log", {}) as run:
+        with tracking.nested_run("cond-1") as child:
+            assert tracking.raise_after_write(StopRequested(15))  # the signal arrives: held, not raised
+            tracking.log_outputs({"success": 1.0})                # the rest of the block still runs
+    client = MlflowClient(uri)
+    got = client.get_run(child.info.run_id)
+    assert got.info.status == "KILLED" and got.data.metrics == {"success": 1.0}
+    assert client.get_run(run.info.run_id).info.status == "KILLED"

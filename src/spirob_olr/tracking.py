@@ -176,14 +176,17 @@ def start_stage_run(stage_name: str, params: Mapping, tags: Mapping[str, object]
 
 @contextlib.contextmanager
 def nested_run(name: str, params: Mapping | None = None, tags: Mapping[str, object] | None = None):
-    """A child run of the active run (one per condition), with ``params`` flattened; ends as :func:`start_stage_run`."""
+    """A child run of the active run (one per condition), with ``params`` flattened; ends as :func:`start_stage_run`.
+
+    Its block only logs to the store, so the whole block is one store write: a stop signal during it is raised
+    when the block ends (a signal inside ``mlflow.log_dict``'s read of the run had left the store locked, and the
+    run then ended FAILED on "database is locked" instead of KILLED)."""
     tags = {str(k): str(v) for k, v in (tags or {}).items()}
     with _store_write():
         run = mlflow.start_run(run_name=name, nested=True, tags=tags)
-    with _ended_by_outcome(run):
+    with _ended_by_outcome(run), _store_write():
         if params:
-            with _store_write():
-                mlflow.log_params(flatten_params(params))
+            mlflow.log_params(flatten_params(params))
         yield run
 
 
@@ -208,10 +211,11 @@ def log_outputs(metrics: Mapping | None = None, artifacts: Iterable[str | Path] 
         with _store_write():
             mlflow.log_metrics({k: float(v) for k, v in _flatten(metrics, "")}, step=step)
     for path in map(Path, artifacts):
-        if path.is_dir():
-            folder = f"{artifact_path}/{path.name}" if artifact_path else path.name
-            mlflow.log_artifacts(str(path), artifact_path=folder)
-        elif path.is_file():
-            mlflow.log_artifact(str(path), artifact_path=artifact_path)
-        else:
+        if not (path.is_dir() or path.is_file()):
             raise FileNotFoundError(f"artifact {path} does not exist")
+        with _store_write():  # logging an artifact reads the run from the store first
+            if path.is_dir():
+                mlflow.log_artifacts(str(path), artifact_path=f"{artifact_path}/{path.name}" if artifact_path
+                                     else path.name)
+            else:
+                mlflow.log_artifact(str(path), artifact_path=artifact_path)
