@@ -117,8 +117,7 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
                f"stiffness x[0.8, 1.2], friction x[0.7, 1.3], object start +-5 mm). Still succeeding over all "
                f"models: {share}. Split by whether the kept p co-contracts on the nominal model (both cables above "
                f"{COCONTRACTION_TENSION:.0%} of the motor force limit at once for more than {COCONTRACTION_SHARE:.0%} "
-               "of the horizon, where the compressed body "
-               f"buckles): {by_squeeze}."),
+               f"of the horizon, where the compressed body buckles): {by_squeeze}."),
         rows=rows, report_dir=opts["report_dir"])
 
 
