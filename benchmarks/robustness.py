@@ -77,10 +77,14 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
             raise SystemExit(f"no refinement records under {folder}: run `dvc repro refine_eval` first")
     nominal = problem_spec_from_cfg(cfg)
     nominal_engine = RolloutEngine(nominal.scene, nthread=cfg["parallel"]["nthread"])
-    squeezed = {s: [bool(cocontracted(nominal.problem(nominal_engine, TaskCondition.from_dict(r["condition"]))
-                                      .rollout(np.asarray(r["p"])[None]), nominal.scene.design.tendon_max_force_n)[0])
-                    for r in rs] for s, rs in records.items()}
-    kept_by = {s: {True: 0, False: 0} for s in records}  # co-contracted or not -> kept over all models
+
+    def squeezes(r: dict) -> bool:
+        problem = nominal.problem(nominal_engine, TaskCondition.from_dict(r["condition"]))
+        traj = problem.rollout(np.asarray(r["p"])[None])
+        return bool(cocontracted(traj, nominal.scene.design.tendon_max_force_n)[0])
+
+    squeezed = {s: np.array([squeezes(r) for r in rs], dtype=bool) for s, rs in records.items()}
+    kept = {s: np.zeros(len(rs), dtype=int) for s, rs in records.items()}  # per record: models it still succeeds on
     rng = np.random.default_rng(opts["seed"])
     models = [perturbation(rng) for _ in range(opts["models"])]
     rows = []
@@ -90,22 +94,21 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
             engine = RolloutEngine(spec.scene, nthread=cfg["parallel"]["nthread"])
             row = {"model": m, **{key: round(float(v), 3) for key, v in k.items()}}
             for setting, rs in records.items():
-                ok = [judge_kept(spec.problem(engine, shifted(TaskCondition.from_dict(r["condition"]), k)),
-                                 np.asarray(r["p"])).success for r in rs]
-                for flag, success in zip(squeezed[setting], ok, strict=True):
-                    kept_by[setting][flag] += int(success)
-                row[setting] = f"{sum(ok)}/{len(rs)}"
+                ok = np.array([judge_kept(spec.problem(engine, shifted(TaskCondition.from_dict(r["condition"]), k)),
+                                          np.asarray(r["p"])).success for r in rs], dtype=int)
+                kept[setting] += ok
+                row[setting] = f"{ok.sum()}/{len(rs)}"
             rows.append(row)
             print(" ".join(f"{key}={val}" for key, val in row.items()), flush=True)
             log.update()
-    total = {s: sum(int(r[s].split("/")[0]) for r in rows) for s in records}
+    total = {s: int(kept[s].sum()) for s in records}
     share = ", ".join(f"{s} {total[s]}/{len(records[s]) * len(models)} "
                       f"({total[s] / max(1, len(records[s]) * len(models)):.0%})" for s in records)
     print("still succeeding:", share)
 
     def split(s: str, flag: bool) -> str:
-        n = sum(f == flag for f in squeezed[s]) * len(models)
-        return f"{kept_by[s][flag]}/{n}" + (f" ({kept_by[s][flag] / n:.0%})" if n else "")
+        n, k = int(np.sum(squeezed[s] == flag)) * len(models), int(kept[s][squeezed[s] == flag].sum())
+        return f"{k}/{n}" + (f" ({k / n:.0%})" if n else "")
 
     by_squeeze = "; ".join(f"{s} co-contracted {split(s, True)}, others {split(s, False)}" for s in records)
     print("still succeeding, by co-contraction of the kept p on the nominal model:", by_squeeze)
