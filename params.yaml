@@ -214,7 +214,7 @@ hardware:
   n_jobs: 2
   real_video_dir: null
   trials:
-    n_grasp: 20
+    n_grasp: 30
     n_throw_per_direction: 10
     successful_only: true
   obstacle:

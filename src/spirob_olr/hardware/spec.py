@@ -74,7 +74,7 @@ class TrialPlan:
     in condition-id order; the paper ran 50 grasps and 10 throws per direction); successful_only: skip
     records whose refinement did not succeed in simulation (one would not run those on a robot)."""
 
-    n_grasp: int = 20
+    n_grasp: int = 30
     n_throw_per_direction: int = 10
     successful_only: bool = True
 
