@@ -27,7 +27,7 @@ limit compresses the chain, which then buckles; which way it goes is decided
 by small differences, the timestep's among them (docs/decisions.md,
 2026-12-22), so the split shows how much of the dt / 4 difference is that.
 
-    python benchmarks/timestep_sensitivity.py [benchmark.samples=144] [benchmark.timesteps_s=[0.001,0.002,0.003]]
+    python benchmarks/timestep_sensitivity.py [benchmark.samples=144] [benchmark.timesteps_s=[0.0005,0.001,0.002,0.003]]
         [benchmark.seed=0] [benchmark.floor_perturbation=1e-9] [benchmark.report_dir=reports/benchmarks]
         [overrides...] [--multirun]
 
