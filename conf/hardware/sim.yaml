@@ -9,7 +9,7 @@ dry_run: false        # dynamixel: open no port, send nothing, log the ticks tha
 n_jobs: 2             # trials the stage runs in parallel (processes); rendering is single-threaded
 real_video_dir: null  # a real run's videos <trial_id>.mp4: evaluated beside the twin when set
 trials:               # the first N refined records of each setting (the paper: 50 grasps, 10 per direction)
-  n_grasp: 30             # all of the quick profile's 30 refined grasps; a trial takes about 10 s (results/hardware/timing.json)
+  n_grasp: 30             # every refined success of the quick profile (29 of its 30 grasps); a trial takes about 10 s (results/hardware/timing.json)
   n_throw_per_direction: 10   # the paper's count, capped by the quick profile's refined successes (8 tests each)
   successful_only: true   # skip records whose refinement failed in simulation
 obstacle:             # grasps with a stationary cylinder beside the target, re-refined with it in place

@@ -31,6 +31,7 @@ def hardware_summary(cfg: Mapping[str, Any]) -> dict:
     return {"motor_rate_limit_mm_s": motor["rate_limit_mm_s"], "motor_command_rate_hz": motor["command_rate_hz"],
             "rate_hz": hw.export.rate_hz, "max_rate_mm_s": hw.export.max_rate_mm_s, "settle_s": hw.export.settle_s,
             "stroke_mm": float(cfg["robot"]["stroke_mm"]), "n_grasp": hw.trials.n_grasp,
+            "successful_only": hw.trials.successful_only,
             "n_throw": hw.trials.n_throw_per_direction, "fps": cam.fps, "execution_fps": cam.execution_fps,
             "post_roll_s": cam.post_roll_s,
             "camera": f"{cam.width_px}x{cam.height_px} px, grid {1000 * cam.grid_spacing_m:g} mm",

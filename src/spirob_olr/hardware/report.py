@@ -172,6 +172,7 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
     S = metrics["settings"]
     lines = ["# Hardware validation: whole-body grasping and pick-and-throw", ""]
     source = "a supplied real run (video evaluation)" if real else "the simulated twin"
+    kept = "successful " if hw_summary["successful_only"] else ""
     lines += [
         f"**Our numbers come from {source}**: the MuJoCo digital twin executes the exported 100 Hz command files "
         "(tendon displacement rate limited to "
@@ -180,8 +181,9 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
         "measured from that video (`spirob-olr hardware evaluate`). No physical robot was run"
         + (" for the twin columns; the real-run column evaluates the supplied videos." if real else ".")
         + " The paper's numbers are from its physical SpiRob.", "",
-        f"Trials: the first {hw_summary['n_grasp']} refined grasp records and {hw_summary['n_throw']} per throw "
-        f"direction (the paper: 50 grasps, 10 throws per direction). Camera {hw_summary['camera']}.", ""]
+        f"Trials: the first {hw_summary['n_grasp']} {kept}refined grasp records and {hw_summary['n_throw']} per "
+        f"throw direction, where that many exist (the paper: 50 grasps, 10 throws per direction). Camera "
+        f"{hw_summary['camera']}.", ""]
     if metrics["skipped_settings"]:
         lines += ["Skipped settings (no refined records): "
                   + ", ".join(f"`{k}` ({v})" for k, v in metrics["skipped_settings"].items()), ""]
