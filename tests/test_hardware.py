@@ -355,8 +355,8 @@ def test_the_report_counts_refined_successes_of_the_executed_p_and_flags_only_ex
     no_clip = {k: v for k, v in results[2].items() if k != "clip"}
     assert not hw_report.refined_success(no_clip)  # no clip: the re-refinement's verdict, not the source's
     summary = {"max_rate_mm_s": 80.0, "n_grasp": 3, "n_throw": 0, "successful_only": True, "camera": "320x320 px",
-               "rate_hz": 100.0, "stroke_mm": 320.0, "settle_s": 0.5, "motor_rate_limit_mm_s": None, "execution_fps": 25.0,
-               "post_roll_s": 1.0, "fps": 100.0, "videos_kept_per_setting": 0}
+               "rate_hz": 100.0, "stroke_mm": 320.0, "settle_s": 0.5, "motor_rate_limit_mm_s": None,
+               "execution_fps": 25.0, "post_roll_s": 1.0, "fps": 100.0, "videos_kept_per_setting": 0}
     report = hw_report.hardware_report(metrics, results, summary, "../results/hardware")
     assert "| 2/3 -> 0/3 -> 1/3 |" in report
     assert "Trials: the first 3 successful refined grasp records and 0 per throw direction, where" in report
