@@ -13,7 +13,7 @@ prints r, the start distance of the object from the robot base (m): throws
 from close to the base fail far more often (README, "Solving one condition").
 
     python benchmarks/solve_rate.py [benchmark.grasps=10] [benchmark.throws=5] [benchmark.grasp_budget=1500]
-        [benchmark.throw_budget=3000] [benchmark.seed=2024] [benchmark.out=results.json]
+        [benchmark.throw_budget=3000] [benchmark.seed=2024] [benchmark.name=null] [benchmark.out=results.json]
         [benchmark.report_dir=reports/benchmarks] [overrides...] [--multirun]
 
 A Hydra app (defaults: conf/benchmark/solve_rate.yaml); --multirun sweeps (benchmark.seed=2024,3024: one
@@ -126,7 +126,7 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
                         "paper_hw_direction_error_deg": PAPER_HARDWARE[direction][1]})
         summary.append(row)
     write_benchmark_report(
-        f"solve_rate_seed{opts['seed']}", cfg, with_options(opts, overrides, ["seed"]),
+        opts["name"] or f"solve_rate_seed{opts['seed']}", cfg, with_options(opts, overrides, ["seed"]),
         intro=(f"CMA-ES from the neutral start, stop at the first verified success; budgets grasp "
                f"{opts['grasp_budget']}, throw {opts['throw_budget']} rollouts; {opts['grasps']} grasp positions and "
                f"{opts['throws']} per throw direction (seed {opts['seed']}); timestep {engine.timestep * 1e3:g} ms, "

@@ -11,5 +11,6 @@ benchmark:
   grasp_budget: 1500               # rollouts per grasp
   throw_budget: 3000               # rollouts per throw
   seed: 2024                       # seed of the sampled positions (the report is solve_rate_seed<seed>)
+  name: null                       # the report's name (null: solve_rate_seed<seed>)
   out: null                        # a path: also write the per-condition results there as JSON
-  report_dir: reports/benchmarks   # solve_rate_seed<seed>.{md,json} go here (relative: to the repository root)
+  report_dir: reports/benchmarks   # <name>.{md,json} go here (relative: to the repository root)
