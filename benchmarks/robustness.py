@@ -68,23 +68,22 @@ def shifted(cond: TaskCondition, k: dict) -> TaskCondition:
 @benchmark_main("robustness")
 def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     """Judge the kept successes again on ``benchmark.models`` perturbed models; print and report the shares."""
-    records = {}
+    cases = {}  # per setting: (condition, kept p (24,)) of each verified success
     for setting in cfg["profile"]["settings"]:
         folder = ROOT / opts["results"] / setting / "cmaes"
         rs = [read_record(p) for p in sorted(folder.glob("*.json"))]
-        records[setting] = [r for r in rs if r["success"]]
+        cases[setting] = [(TaskCondition.from_dict(r["condition"]), np.asarray(r["p"])) for r in rs if r["success"]]
         if not rs:
             raise SystemExit(f"no refinement records under {folder}: run `dvc repro refine_eval` first")
     nominal = problem_spec_from_cfg(cfg)
     nominal_engine = RolloutEngine(nominal.scene, nthread=cfg["parallel"]["nthread"])
 
-    def squeezes(r: dict) -> bool:
-        problem = nominal.problem(nominal_engine, TaskCondition.from_dict(r["condition"]))
-        traj = problem.rollout(np.asarray(r["p"])[None])
+    def squeezes(cond: TaskCondition, p: np.ndarray) -> bool:
+        traj = nominal.problem(nominal_engine, cond).rollout(p[None])
         return bool(cocontracted(traj, nominal.scene.design.tendon_max_force_n)[0])
 
-    squeezed = {s: np.array([squeezes(r) for r in rs], dtype=bool) for s, rs in records.items()}
-    kept = {s: np.zeros(len(rs), dtype=int) for s, rs in records.items()}  # per record: models it still succeeds on
+    squeezed = {s: np.array([squeezes(c, p) for c, p in cs], dtype=bool) for s, cs in cases.items()}
+    kept = {s: np.zeros(len(cs), dtype=int) for s, cs in cases.items()}  # per record: models it still succeeds on
     rng = np.random.default_rng(opts["seed"])
     models = [perturbation(rng) for _ in range(opts["models"])]
     rows = []
@@ -93,29 +92,28 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
             spec = problem_spec_from_cfg(perturbed_cfg(cfg, k))  # one perturbed model, every condition
             engine = RolloutEngine(spec.scene, nthread=cfg["parallel"]["nthread"])
             row = {"model": m, **{key: round(float(v), 3) for key, v in k.items()}}
-            for setting, rs in records.items():
-                ok = np.array([judge_kept(spec.problem(engine, shifted(TaskCondition.from_dict(r["condition"]), k)),
-                                          np.asarray(r["p"])).success for r in rs], dtype=int)
+            for setting, cs in cases.items():
+                ok = np.array([judge_kept(spec.problem(engine, shifted(c, k)), p).success for c, p in cs], dtype=int)
                 kept[setting] += ok
-                row[setting] = f"{ok.sum()}/{len(rs)}"
+                row[setting] = f"{ok.sum()}/{len(cs)}"
             rows.append(row)
             print(" ".join(f"{key}={val}" for key, val in row.items()), flush=True)
             log.update()
-    total = {s: int(kept[s].sum()) for s in records}
-    share = ", ".join(f"{s} {total[s]}/{len(records[s]) * len(models)} "
-                      f"({total[s] / max(1, len(records[s]) * len(models)):.0%})" for s in records)
+    total = {s: int(kept[s].sum()) for s in cases}
+    share = ", ".join(f"{s} {total[s]}/{len(cases[s]) * len(models)} "
+                      f"({total[s] / max(1, len(cases[s]) * len(models)):.0%})" for s in cases)
     print("still succeeding:", share)
 
     def split(s: str, flag: bool) -> str:
-        n, k = int(np.sum(squeezed[s] == flag)) * len(models), int(kept[s][squeezed[s] == flag].sum())
-        return f"{k}/{n}" + (f" ({k / n:.0%})" if n else "")
+        n, won = int(np.sum(squeezed[s] == flag)) * len(models), int(kept[s][squeezed[s] == flag].sum())
+        return f"{won}/{n}" + (f" ({won / n:.0%})" if n else "")
 
-    by_squeeze = "; ".join(f"{s} co-contracted {split(s, True)}, others {split(s, False)}" for s in records)
+    by_squeeze = "; ".join(f"{s} co-contracted {split(s, True)}, others {split(s, False)}" for s in cases)
     print("still succeeding, by co-contraction of the kept p on the nominal model:", by_squeeze)
     write_benchmark_report(
         "robustness", cfg, overrides,
         intro=(f"The verified successes of {opts['results']} (per setting: "
-               f"{', '.join(f'{s} {len(rs)}' for s, rs in records.items())}) judged again on {len(models)} perturbed "
+               f"{', '.join(f'{s} {len(rs)}' for s, rs in cases.items())}) judged again on {len(models)} perturbed "
                f"models (seed {opts['seed']}; factors per model in the table: robot and object mass x[0.8, 1.2], joint "
                f"stiffness x[0.8, 1.2], friction x[0.7, 1.3], object start +-5 mm). Still succeeding over all "
                f"models: {share}. Split by whether the kept p co-contracts on the nominal model (both cables above "
