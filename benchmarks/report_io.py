@@ -16,6 +16,7 @@ import datetime
 import json
 import math
 import os
+import re
 import subprocess
 import sys
 from pathlib import Path
@@ -59,11 +60,15 @@ def _checked(key: str, value: Any, default: Any, allowed: Optional[Sequence[str]
 def check_options(name: str, opts: Mapping[str, Any], choices: Optional[Mapping[str, Sequence[str]]] = None,
                   validate: Optional[Validate] = None) -> dict[str, Any]:
     """The composed ``benchmark`` options of benchmark ``name``, checked against the types of the values in
-    conf/benchmark/<name>.yaml (and ``choices``: the allowed values of an option), then by ``validate``;
-    raises InputError naming the key. Unknown keys never get here: composition refuses them."""
+    conf/benchmark/<name>.yaml (and ``choices``: the allowed values of an option; ``name``, the report's, must be
+    a file name), then by ``validate``; raises InputError naming the key. Unknown keys never get here:
+    composition refuses them."""
     defaults = yaml.safe_load((CONF / "benchmark" / f"{name}.yaml").read_text())["benchmark"]
     checked = {key: _checked(f"benchmark.{key}", value, defaults.get(key), (choices or {}).get(key))
                for key, value in opts.items()}
+    report_name = checked.get("name")  # benchmark.name, where a benchmark has it, names its report files
+    if report_name is not None and not re.fullmatch(r"[A-Za-z0-9_]+", str(report_name)):
+        raise InputError(f"benchmark.name={report_name!r}: allowed: null or letters, digits and _ (a file name)")
     if validate is not None:
         validate(checked)
     return checked

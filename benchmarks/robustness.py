@@ -113,7 +113,7 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
     write_benchmark_report(
         "robustness", cfg, overrides,
         intro=(f"The verified successes of {opts['results']} (per setting: "
-               f"{', '.join(f'{s} {len(rs)}' for s, rs in cases.items())}) judged again on {len(models)} perturbed "
+               f"{', '.join(f'{s} {len(cs)}' for s, cs in cases.items())}) judged again on {len(models)} perturbed "
                f"models (seed {opts['seed']}; factors per model in the table: robot and object mass x[0.8, 1.2], joint "
                f"stiffness x[0.8, 1.2], friction x[0.7, 1.3], object start +-5 mm). Still succeeding over all "
                f"models: {share}. Split by whether the kept p co-contracts on the nominal model (both cables above "

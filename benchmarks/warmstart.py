@@ -43,7 +43,6 @@ size does not overwrite the default one).
 from __future__ import annotations
 
 import copy
-import re
 import tempfile
 import time
 from pathlib import Path
@@ -135,8 +134,6 @@ def curve_warm_start(cfg: dict, spec: ProblemSpec, records: list[dict], size: in
 def validate(opts: dict) -> None:
     if opts["candidates"] < 1:
         raise InputError(f"benchmark.candidates={opts['candidates']}: allowed: an integer >= 1")
-    if opts["name"] is not None and not re.fullmatch(r"[A-Za-z0-9_]+", str(opts["name"])):
-        raise InputError(f"benchmark.name={opts['name']!r}: allowed: null or letters, digits and _ (a file name)")
 
 
 @benchmark_main("warmstart", choices={"starts": STARTS, "curve_starts": STARTS[2:]}, validate=validate)

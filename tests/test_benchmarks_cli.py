@@ -45,6 +45,7 @@ def test_cfg_job_composes_the_pipeline_config_and_the_benchmark_options(name):
     ("timestep_sensitivity", ["benchmark.floor_perturbation=2"], "benchmark.floor_perturbation=2"),
     ("warmstart", ["benchmark.starts=[neutral,oracle]"], "benchmark.starts='oracle'"),
     ("warmstart", ["benchmark.name=../warmstart"], "benchmark.name='../warmstart'"),
+    ("solve_rate", ["benchmark.name=a/b"], "benchmark.name='a/b'"),
     ("rollout_speed", ["benchmark.job_budget=many"], "benchmark.job_budget='many'"),
     ("rollout_speed", ["benchmark.job_budget=0"], "benchmark.job_budget=0: allowed: an integer >= 1"),
 ])
