@@ -149,6 +149,7 @@ model:
   learning_rate: 0.003
   weight_decay: 0.0001
   max_epochs: 400
+  early_stopping_patience: 50
   batch_size: 32
   val_fraction: 0.15
   seed: 0
@@ -180,7 +181,6 @@ profile:
   expert_stop_on_success: true
   baselines:
     methods:
-    - mlp_cmaes
     - de
     - spsa
     - turbo
@@ -192,7 +192,6 @@ profile:
     n_test: 4
   ablations:
     names:
-    - mlp_start
     - nearest_start
     - nearest_mirror_start
     - no_wrap

@@ -11,7 +11,7 @@ timestep / 4, the median object end-position difference (mm), the share
 above 10 mm and the median release-direction difference (deg): how much of
 the neighbourhood the search was exploring is converged. The default
 condition, (0.140, 0.135) at 135 deg / 0.18 m/s, is one that the 2 ms search
-failed (README, "Solving one condition").
+failed (reports/benchmarks/solve_rate_seed2024.md).
 
     python benchmarks/kept_release_convergence.py [benchmark.x_m=0.140 benchmark.z_m=0.135
         benchmark.direction_deg=135 benchmark.v_min_mps=0.18] [benchmark.timesteps_s=[0.002,0.001]]

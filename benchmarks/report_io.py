@@ -180,12 +180,20 @@ def _cell(value: Any) -> str:
     return str(value)
 
 
+def write_atomic(path: Path, text: str) -> None:
+    """Write ``text`` to ``path`` through a temporary beside it, so that a reader never sees half a report."""
+    tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")  # *.tmp<pid>: git-ignored
+    tmp.write_text(text)
+    os.replace(tmp, path)
+
+
 def write_benchmark_report(name: str, cfg: Mapping[str, Any], overrides: Sequence[str], intro: str,
                            rows: Sequence[Mapping[str, Any]], report_dir: str | Path,
-                           script: str | None = None) -> Path:
+                           script: str | None = None, extra: Optional[Mapping[str, Any]] = None) -> Path:
     """Write the JSON and markdown report of benchmark ``name`` (run by ``benchmarks/<script or name>.py``)
     into ``report_dir`` (``benchmark.report_dir``; relative: to the repository root) and refresh its index,
-    ``<report_dir>.md``; returns the markdown path."""
+    ``<report_dir>.md``; returns the markdown path. ``extra``: more top-level entries of the JSON alone
+    (machine-readable figures that the markdown table leaves out)."""
     out = ROOT / report_dir
     out.mkdir(parents=True, exist_ok=True)
     # the reports themselves do not count: the first job of a sweep has already rewritten the index
@@ -194,9 +202,9 @@ def write_benchmark_report(name: str, cfg: Mapping[str, Any], overrides: Sequenc
     commit = _git("rev-parse", "--short", "HEAD") + (" (uncommitted changes)" if dirty else "")
     report = {"benchmark": name, "script": script or name, "commit": commit, "overrides": list(overrides),
               "run_at_utc": datetime.datetime.now(datetime.timezone.utc).strftime("%Y-%m-%d %H:%M"),
-              "timestep_s": cfg["sim"]["timestep_s"], "intro": intro, "rows": list(rows)}
+              "timestep_s": cfg["sim"]["timestep_s"], "intro": intro, "rows": list(rows), **dict(extra or {})}
     path = out / f"{name}.json"
-    path.write_text(json.dumps(report, indent=2, default=str) + "\n")
+    write_atomic(path, json.dumps(report, indent=2, default=str) + "\n")
     return rewrite_markdown(path)
 
 
@@ -218,7 +226,7 @@ def rewrite_markdown(json_path: Path) -> Path:
         lines += ["| " + " | ".join(keys) + " |", "|" + " --- |" * len(keys)]
         lines += ["| " + " | ".join(_cell(r[k]) if k in r else "-" for k in keys) + " |" for r in rows]
     path = json_path.with_suffix(".md")
-    path.write_text("\n".join(lines) + "\n")
+    write_atomic(path, "\n".join(lines) + "\n")
     refresh_index(path.parent)
     return path
 
@@ -230,7 +238,7 @@ def refresh_index(out: Path) -> Path:
              "benchmark runs. Do not edit by hand.", ""]
     parts += [p.read_text() for p in sorted(out.glob("*.md"))]
     index = out.parent / f"{out.name}.md"
-    index.write_text("\n".join(parts))
+    write_atomic(index, "\n".join(parts))
     return index
 
 

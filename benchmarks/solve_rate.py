@@ -10,7 +10,8 @@ at timestep / success.verify_timestep_divisor (4 by default), so the 4x
 column confirms that check and the 8x column is the independent one.
 Targets: >= 9/10 grasps and >= 4/5 throws per direction. Each row also
 prints r, the start distance of the object from the robot base (m): throws
-from close to the base fail far more often (README, "Solving one condition").
+from close to the base fail far more often (docs/decisions.md, "the solve-rate benchmark, and the
+object's distance from the base").
 
     python benchmarks/solve_rate.py [benchmark.grasps=10] [benchmark.throws=5] [benchmark.grasp_budget=1500]
         [benchmark.throw_budget=3000] [benchmark.seed=2024] [benchmark.name=null] [benchmark.out=results.json]
@@ -19,7 +20,7 @@ from close to the base fail far more often (README, "Solving one condition").
 A Hydra app (defaults: conf/benchmark/solve_rate.yaml); --multirun sweeps (benchmark.seed=2024,3024: one
 report per seed). Overrides are any config key, e.g. constant-population restarts
 optimizer.restart_popsize_factor=1 (the default 2 is IPOP); the throw-search
-switches (README, "Costs and success tests") optimizer.restart_kick=0.25,
+switches (docs/decisions.md, "three throw-search switches, kept off") optimizer.restart_kick=0.25,
 success.verify_worst_cost=true and objective.speed_margin=0.1; the paper's
 direction term objective.direction_angle=false; or the hold requirement
 objective.w_hold=10 success.min_hold_fraction=0.8. Each throw row

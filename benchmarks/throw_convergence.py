@@ -7,8 +7,7 @@ pass the throw test at the default timestep, and re-runs each at timestep /
 ``objective.hold_window_s`` before release in contact: about 1 carried, well
 below 1 a strike), the release speed and the direction error at each
 timestep; then, for strikes and carried throws apart, how many still pass and
-how far the direction moves between timestep / 4 and / 8. README, "Solving
-one condition", quotes the default run.
+how far the direction moves between timestep / 4 and / 8.
 
     python benchmarks/throw_convergence.py [benchmark.x_m=0.2152 benchmark.z_m=0.1331
         benchmark.direction_deg=135 benchmark.v_min_mps=0.18] [benchmark.budget=1500] [benchmark.keep=40]

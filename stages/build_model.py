@@ -1,6 +1,6 @@
 """DVC stage: the configured spiral design -> MJCF scene and unit table."""
 
-from common import ROOT, load_params, stage_run, write_json
+from common import ROOT, load_params, stage_run, write_json, write_text
 from spirob_olr.config import scene_from_cfg
 from spirob_olr.robot import build_scene
 
@@ -10,8 +10,7 @@ def main() -> None:
     with stage_run(params, "build_model", outputs=[ROOT / "data" / "robot"]):
         scene = scene_from_cfg(params)
         out = ROOT / "data" / "robot"
-        out.mkdir(parents=True, exist_ok=True)
-        (out / "spirob.xml").write_text(build_scene(scene))
+        write_text(out / "spirob.xml", build_scene(scene))
         units = scene.design.units()
         write_json(out / "units.json", {
             "b": units.b, "a_m": units.a, "theta0_rad": units.theta0, "delta_theta_rad": units.delta_theta,

@@ -11,7 +11,7 @@ from __future__ import annotations
 
 import shutil
 from pathlib import Path
-from typing import Any, Mapping
+from typing import Any, Iterable, Mapping
 
 from spirob_olr.config import ProblemSpec
 from spirob_olr.hardware.spec import hardware_from_cfg
@@ -32,7 +32,7 @@ def hardware_trials(cfg: Mapping[str, Any], spec: ProblemSpec, records: Mapping[
     CMA-ES from the record's p, ``hardware.obstacle.budget`` rollouts, stopping at the first success, seeded
     by the trial's index (``condition_seed(seed, HARDWARE_SEED_SALT, index)``); the records go to
     ``run_dir/obstacle`` (see the module docstring), and records of conditions no longer among the trials
-    are deleted there.
+    are deleted there once every trial's record is written (a stop deletes nothing).
     """
     hw = hardware_from_cfg(cfg)
     trials = select_trials(records, hw.trials)
@@ -46,24 +46,26 @@ def hardware_trials(cfg: Mapping[str, Any], spec: ProblemSpec, records: Mapping[
     if len(set(ids)) != len(ids):
         raise ValueError(f"two obstacle trials share a condition id: {sorted(i for i in ids if ids.count(i) > 1)}")
     out_dir = Path(run_dir) / OBSTACLE_DIR
+    done = run_conditions(refine_job, items, out_dir, cfg["parallel"],
+                          job_options={"nthread": int(cfg["parallel"]["nthread"])}, desc="obstacle grasps")
     for stale in sorted(out_dir.glob("*.json")) if out_dir.is_dir() else []:
         if stale.stem not in ids:
             stale.unlink()
-    done = run_conditions(refine_job, items, out_dir, cfg["parallel"],
-                          job_options={"nthread": int(cfg["parallel"]["nthread"])}, desc="obstacle grasps")
     for (trial, condition), seed, record in zip(placed, seeds, done):
         apply_rerefinement(trial, condition, record, seed, print)
     return trials
 
 
-def clear_run_dir(run_dir: Path) -> None:
-    """Delete everything in ``run_dir`` but its obstacle records: the trial folders and the stage's JSON files
-    (the DVC output persists between runs, so a trial of an earlier run must not survive into this one)."""
-    run_dir = Path(run_dir)
+def clear_run_dir(run_dir: Path, keep: Iterable[str] = ()) -> None:
+    """Delete everything in ``run_dir`` but its obstacle records and the entries named in ``keep``: the trial
+    folders and files of an earlier run (the DVC output persists between runs, so a trial of an earlier run
+    must not survive into this one). The stage calls it once the new trials are written, so a stop deletes
+    nothing."""
+    run_dir, keep = Path(run_dir), {OBSTACLE_DIR, *keep}
     if not run_dir.is_dir():
         return
     for path in sorted(run_dir.iterdir()):
-        if path.name == OBSTACLE_DIR:
+        if path.name in keep:
             continue
         if path.is_dir() and not path.is_symlink():
             shutil.rmtree(path)

@@ -10,9 +10,10 @@ twin, evaluates the videos, and writes ``reports/hardware.md``, every figure in
 ``metrics/hardware.json`` and ``metrics/timing/hardware.json``.
 ``--records DIR`` reads the records from ``DIR/<setting>/cmaes`` instead;
 ``--out DIR`` writes everything under DIR instead of the repository (and
-logs no MLflow run): a trial run outside the pipeline. ``results/hardware``
-persists between runs for its obstacle records; the stage deletes the rest of it
-(trial folders, JSON files) before it starts.
+logs no MLflow run): a trial run outside the pipeline. Every output persists
+(``results/hardware`` also for its obstacle records): each file is rewritten atomically, and
+the files of trials no longer run are deleted only once the new set is complete, so a stop
+or a failure deletes nothing.
 """
 
 import argparse
@@ -21,7 +22,7 @@ import os
 import time
 from pathlib import Path
 
-from common import ROOT, load_params, log_metrics, metric_files, stage_run, write_json
+from common import ROOT, load_params, log_metrics, metric_files, stage_run, write_json, write_text
 from hardware_obstacles import clear_run_dir, hardware_trials
 from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.hardware.pipeline import hardware_summary, run_hardware_protocol
@@ -61,20 +62,23 @@ def main() -> None:
     outputs = [ROOT / "reports" / "hardware.md", *metric_files("hardware")]
     run_dir = out / "results" / "hardware"
     with stage_run(cfg, "hardware_run", outputs=outputs) if tracked else contextlib.nullcontext():
-        clear_run_dir(run_dir)  # the output persists (the obstacle records): no earlier trial may survive
         trials = hardware_trials(cfg, spec, records, run_dir)
-        metrics, results, timing = run_hardware_protocol(cfg, spec, trials, out / "data" / "hardware" / "export",
-                                                         run_dir, skipped)
+        export_dir = out / "data" / "hardware" / "export"
+        metrics, results, timing = run_hardware_protocol(cfg, spec, trials, export_dir, run_dir, skipped)
         total_s = time.perf_counter() - start
         # every figure beside the trials; `dvc metrics show` lists the headline only (one column each)
         write_json(run_dir / "metrics.json", metrics)
         write_json(run_dir / "timing.json", {"total_wall_time_s": total_s, "trials": timing})
-        headline = {k: metrics[k] for k in ("backend", "n_trials", "sim_successes", "video_successes")}
+        # both outputs persist and are rewritten file by file (atomically): an earlier run's trials go only now,
+        # once the new set is complete, so a stop deletes nothing
+        ids = [t.trial_id for t in trials]
+        clear_run_dir(run_dir, keep=[*ids, "trials.json", "metrics.json", "timing.json"])
+        clear_run_dir(export_dir, keep=[*(f"{i}.csv" for i in ids), "manifest.json"])
+        headline = {k: metrics[k] for k in ("backend", "n_trials", "sim_successes", "video_successes", "passed")}
         headline["max_rescale_factor"] = (metrics.get("rescale_factor") or {}).get("max")
         write_json(out / "metrics" / "hardware.json", headline)
         write_json(out / "metrics" / "timing" / "hardware.json", {"total_wall_time_s": total_s})
-        (out / "reports").mkdir(parents=True, exist_ok=True)
-        (out / "reports" / "hardware.md").write_text(stamp(
+        write_text(out / "reports" / "hardware.md", stamp(
             hardware_report(metrics, results, hardware_summary(cfg), os.path.relpath(run_dir, out / "reports"),
                             metrics.get("real")),
             provenance_header(ROOT, cfg, "hardware_run")))

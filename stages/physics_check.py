@@ -2,7 +2,7 @@
 
 import matplotlib.pyplot as plt
 
-from common import ROOT, load_params, stage_run, write_json
+from common import ROOT, atomic_file, load_params, stage_run, write_json
 from spirob_olr.config import scene_from_cfg
 from spirob_olr.pipeline.physics import PROBE_OBJECT, physics_card
 from spirob_olr.viz import plot_rollout
@@ -14,12 +14,12 @@ def main() -> None:
     with stage_run(params, "physics_check", outputs=outputs):
         scene = scene_from_cfg(params)
         metrics, grasp = physics_card(scene, params["horizon_s"], params["parallel"]["nthread"])
-        write_json(ROOT / "metrics" / "physics.json", metrics)
         fig = plot_rollout(grasp, 0, scene.object.radius_m,
                            title=f"hand-written ramp grasp, object at {PROBE_OBJECT} m")
-        (ROOT / "plots").mkdir(exist_ok=True)
-        fig.savefig(ROOT / "plots" / "physics_probe_grasp.png", dpi=110)
+        with atomic_file(ROOT / "plots" / "physics_probe_grasp.png") as tmp:
+            fig.savefig(tmp, dpi=110)
         plt.close(fig)
+        write_json(ROOT / "metrics" / "physics.json", metrics)
 
 
 if __name__ == "__main__":

@@ -6,11 +6,9 @@ Also measures whether one model per task would predict better than the joint,
 task-conditioned model (held-out error per task), and reports it.
 """
 
-import shutil
-
 import numpy as np
 
-from common import ROOT, load_params, log_metrics, read_expert_records, stage_run, write_json
+from common import ROOT, atomic_folder, load_params, log_metrics, read_expert_records, stage_run, write_json
 from spirob_olr.config import bounds_from_cfg
 from spirob_olr.learn.compare import compare_joint_vs_separate
 from spirob_olr.learn.config import WarmStartConfig
@@ -22,7 +20,7 @@ from spirob_olr.tracking import tracking_uri
 
 VALIDATION_FILE = "validation.json"
 """The model directory's validation figures (per parameter group, joint vs separate models)."""
-HEADLINE = ("n_train", "n_val", "train_loss", "val_loss", "val_mae", "n_pairs_by_task")
+HEADLINE = ("n_train", "n_val", "train_loss", "val_loss", "val_mae", "epochs_run", "best_epoch", "n_pairs_by_task")
 
 
 def headline(metrics: dict) -> dict:
@@ -39,21 +37,21 @@ def main() -> None:
     xi, p = expert_dataset(experts)
     bounds, config = bounds_from_cfg(cfg), from_mapping(WarmStartConfig, cfg["model"], "model")
     out = ROOT / "models" / "warmstart"
-    shutil.rmtree(out, ignore_errors=True)
     outputs = [out, *(ROOT / "metrics" / name for name in ("warmstart.json", "warmstart_history.json",
                                                             "timing/warmstart.json"))]
     with stage_run(cfg, "train_warmstart", outputs=outputs) as run:
         result = train_warmstart(xi, p, bounds, config, work_dir=ROOT / "outputs" / "lightning",
                                  mlflow_tracking_uri=tracking_uri(ROOT / cfg["tracking"]["store"]),
                                  mlflow_run_id=run.info.run_id)
-        result.model.save(out)
-        save_training_pairs(out, experts)  # the nearest-expert starts need them: the directory is self-contained
         metrics = {k: v for k, v in result.metrics.items() if k != "train_time_s"}
         metrics["n_pairs_by_task"] = {"grasp": int(np.sum(xi[:, 2] < 0.5)), "throw": int(np.sum(xi[:, 2] >= 0.5))}
         if len(xi) >= 2:
             metrics["joint_vs_separate"] = compare_joint_vs_separate(xi, p, bounds, config,
                                                                      ROOT / "outputs" / "lightning")
-        write_json(out / VALIDATION_FILE, metrics)  # every figure, for the reports
+        with atomic_folder(out) as new:  # the old model stays until the new one is complete
+            result.model.save(new)
+            save_training_pairs(new, experts)  # the nearest-expert starts need them: the directory is self-contained
+            write_json(new / VALIDATION_FILE, metrics)  # every figure, for the reports
         write_json(ROOT / "metrics" / "warmstart.json", headline(metrics))
         h = result.history  # rows for `dvc plots` (x: epoch)
         write_json(ROOT / "metrics" / "warmstart_history.json",

@@ -48,6 +48,8 @@ def test_cfg_job_composes_the_pipeline_config_and_the_benchmark_options(name):
     ("solve_rate", ["benchmark.name=a/b"], "benchmark.name='a/b'"),
     ("rollout_speed", ["benchmark.job_budget=many"], "benchmark.job_budget='many'"),
     ("rollout_speed", ["benchmark.job_budget=0"], "benchmark.job_budget=0: allowed: an integer >= 1"),
+    ("reproducibility", ["benchmark.per_setting=0"], "benchmark.per_setting=0: allowed: an integer >= 1"),
+    ("reproducibility", ["benchmark.settings=[throw90,throw60]"], "'throw60' is not a setting; allowed: a list"),
 ])
 def test_a_bad_option_fails_with_one_line_naming_the_key_before_any_work(tmp_path, name, args, named):
     run = _benchmark(name, *args, f"benchmark.report_dir={tmp_path / 'reports'}",

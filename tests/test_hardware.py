@@ -298,8 +298,9 @@ def test_videos_beyond_keep_per_setting_are_evaluated_then_deleted_and_the_repor
     from spirob_olr.pipeline.checks import check_config
 
     root = Path(__file__).resolve().parents[1]
-    cfg = check_config(load_config(["profile=smoke", "hardware.video.keep_per_setting=1", "hardware.n_jobs=1"],
-                                   str(root / "conf")))
+    # 25 fps, not 100: rendering the frames takes most of the time, and nothing asserted here depends on the rate
+    cfg = check_config(load_config(["profile=smoke", "hardware.video.keep_per_setting=1", "hardware.n_jobs=1",
+                                    "hardware.camera.fps=25", "hardware.camera.execution_fps=25"], str(root / "conf")))
     cond = TaskCondition.grasp(-0.04, 0.40)
     trials = [Trial(f"grasp_{i:02d}", "grasp", i, cond, neutral_p()) for i in range(2)]
     run_dir = tmp_path / "results" / "hardware"
@@ -364,6 +365,37 @@ def test_the_report_counts_refined_successes_of_the_executed_p_and_flags_only_ex
     flagged = next(line for line in report.splitlines() if "Flagged" in line)
     assert "`grasp_00`." in flagged and "`grasp_02_obst` fail in the refined rollout already" in flagged
     assert "`grasp_01`" not in flagged
+
+
+def test_a_trial_passes_only_where_the_simulator_and_the_video_agree_and_the_report_lists_the_rest():
+    """The video passing a grasp the simulator's test fails (grasp_00), and failing one it passes (grasp_02), are
+    disagreements: neither counts as passed; only grasp_01, which both pass, does."""
+    from spirob_olr.hardware import report as hw_report
+
+    results = [_grasp_result("grasp_00", True, False), _grasp_result("grasp_01", True, True),
+               _grasp_result("grasp_02", True, True), _grasp_result("grasp_03", True, False)]
+    results[0]["sim"]["success_coarse"] = True  # passes at the engine timestep, fails the finer re-check
+    results[2]["video"] = {"success": False, "reason": "object not held at the end (no contact)"}
+    results[3]["video"] = {"success": False, "reason": "object not held at the end (no contact)"}  # both fail
+    metrics = hw_report.summarize(results, ["grasp"], {})
+    g = metrics["settings"]["grasp"]
+    assert (g["sim_successes"], g["video_successes"], g["passed"], metrics["passed"]) == (2, 2, 1, 1)
+    assert g["refined_kept"] == 1
+    assert [(d["trial_id"], d["sim"], d["video"]) for d in g["disagreements"]] == [
+        ("grasp_00", False, True), ("grasp_02", True, False)]
+    summary = {"max_rate_mm_s": 80.0, "n_grasp": 4, "n_throw": 0, "successful_only": True, "camera": "320x320 px",
+               "rate_hz": 100.0, "stroke_mm": 320.0, "settle_s": 0.5, "motor_rate_limit_mm_s": None,
+               "execution_fps": 25.0, "post_roll_s": 1.0, "fps": 100.0, "videos_kept_per_setting": 0}
+    report = hw_report.hardware_report(metrics, results, summary, "../results/hardware")
+    assert "| ours, passed: the simulator's test and the twin video succeed | 1/4 (25 %) |" in report
+    assert "| grasp | 4/4 | 2/4 (50 %) | 2/4 (50 %) | 1/4 (25 %) |" in report  # kept: sim, video, both
+    assert "both say success: 1/4 trials." in report
+    assert ("| grasp_00 | FAIL | success | simulator: passes at the engine timestep, fails the finer re-check |"
+            in report)
+    assert "| grasp_02 | success | fail | video: object not held at the end (no contact) |" in report
+    assert "| grasp_01 |" not in report.split("## Where the simulator's test and the video disagree")[1].split(
+        "## Trials")[0]
+    assert "| grasp_03 | FAIL | fail |" not in report  # both fail: they agree
 
 
 # ---------------------------------------------------------------- driver safety layer and runner
@@ -670,3 +702,17 @@ def test_the_cli_twin_runs_the_pipelines_motors(tmp_path, monkeypatch):
         main(["hardware", "run", str(manifest), "--no-video", "--out", str(tmp_path)])
     assert seen["motor"] == motor_from_cfg(load_config([], str(root / "conf")))
     assert seen["motor"].rate_limit_mm_s == 80.0
+
+
+def test_a_log_names_the_video_beside_it_relative_to_its_folder(tmp_path):
+    """A committed log is the same in every checkout: no absolute path to a video in the trial's folder."""
+    import json
+
+    from spirob_olr.hardware.runner import ExecutionLog, write_log
+
+    inside = write_log(ExecutionLog("t", "sim", False, 100.0, video_path=str(tmp_path / "t" / "video.mp4")),
+                       tmp_path / "t" / "log.json")
+    assert json.loads(inside.read_text())["video_path"] == "video.mp4"
+    elsewhere = write_log(ExecutionLog("u", "sim", False, 100.0, video_path="/videos/u.mp4"),
+                          tmp_path / "u" / "log.json")
+    assert json.loads(elsewhere.read_text())["video_path"] == "/videos/u.mp4"

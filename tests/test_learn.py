@@ -42,7 +42,8 @@ def fit(tmp_path, m=40, seed=0, **config):
     ("hidden_sizes", ()), ("hidden_sizes", (64, 0)), ("hidden_sizes", "64"), ("hidden_sizes", (32.5,)),
     ("activation", "gelu"), ("learning_rate", 0.0), ("learning_rate", float("nan")), ("weight_decay", -1e-4),
     ("max_epochs", 0), ("max_epochs", 2.5), ("batch_size", 0), ("batch_size", True), ("val_fraction", 0.0),
-    ("val_fraction", 1.0), ("seed", -1), ("seed", 2**32),
+    ("val_fraction", 1.0), ("seed", -1), ("seed", 2**32), ("early_stopping_patience", -1),
+    ("early_stopping_patience", 1.5),
 ])
 def test_bad_config_names_the_field(field, value):
     with pytest.raises(ValueError, match=rf"model\.{field}\b"):
@@ -166,3 +167,22 @@ def test_mirror_augmentation_doubles_the_training_pairs_and_teaches_the_symmetry
     norm = res.model.normalization
     err = np.abs(norm.to_unit(res.model.predict(right)) - norm.to_unit(mirror_params(p[:10]))).mean()
     assert err < 0.05, err
+
+
+def test_early_stopping_keeps_the_weights_of_the_best_validation_epoch(tmp_path):
+    """On targets that are pure noise the validation loss turns up soon: training stops `patience` epochs after
+    its minimum and the kept weights are that epoch's (their validation loss is the curve's minimum)."""
+    xi, _ = mapping(40, seed=3)
+    p = DEFAULT_BOUNDS.lower + np.random.default_rng(0).uniform(size=(40, PARAM_DIM)) * (
+        DEFAULT_BOUNDS.upper - DEFAULT_BOUNDS.lower)
+    config = WarmStartConfig(max_epochs=300, early_stopping_patience=10, mirror_augment=False, val_fraction=0.25)
+    res = train_warmstart(xi, p, DEFAULT_BOUNDS, config, tmp_path)
+    val = np.array(res.history["val_loss"])
+    m = res.metrics
+    assert m["epochs_run"] == len(val) < 300
+    assert m["best_epoch"] == int(np.argmin(val)) + 1 == m["epochs_run"] - 10
+    assert m["val_loss"] == pytest.approx(val.min(), rel=1e-5) and val[-1] > val.min()
+    assert not list(tmp_path.glob("checkpoints-*"))  # the checkpoint is read back, then removed
+    full = train_warmstart(xi, p, DEFAULT_BOUNDS, WarmStartConfig(**{**config.__dict__, "early_stopping_patience": 0,
+                                                                     "max_epochs": 30}), tmp_path)
+    assert full.metrics["epochs_run"] == full.metrics["best_epoch"] == 30

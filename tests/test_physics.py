@@ -23,6 +23,12 @@ FAR_AWAY = (0.35, 0.45)  # object parked outside the robot's sweep
 GRASP_OBJECT = (-0.04, 0.40)  # in reach on the left, beside the distal third of the body
 
 
+@pytest.fixture(scope="module")
+def motor():
+    """The configured tendon motors (``actuation.motor``), composed once: a Hydra composition takes ~0.5 s."""
+    return motor_from_cfg(load_config([], str(ROOT / "conf")))
+
+
 def ramp(engine, duration_s, left=1.0, right=0.0, horizon_s=HORIZON_S):
     """(nstep, 2) commands ramping linearly from 0 to (left, right) over duration_s."""
     return ramp_commands(engine, horizon_s, duration_s, left, right)
@@ -167,13 +173,12 @@ def test_threaded_and_serial_rollouts_are_identical():
     x=st.floats(-0.2, 0.2),
     z=st.floats(0.1, 0.45),
 )
-def test_random_commands_never_diverge(engine, knots, x, z):
+def test_random_commands_never_diverge(engine, motor, knots, x, z):
     """Piecewise-constant random setpoints, switching instantly, as the motors execute them (100 Hz hold, 80 mm/s:
     ``actuation.motor``): the hardest inputs the robot can get. Ideal motors switching instantly are harder than
     that: at 2 ms an antagonist step (setpoints (0.69, 0) then (0, 1), object at (-0.19, 0.31)) strikes the object
     at 9 m/s and MuJoCo resets the unstable step, which the engine flags as diverged (``test_blow_up_...``)."""
     n = engine.nstep_for(HORIZON_S)
-    motor = motor_from_cfg(load_config([], str(ROOT / "conf")))
     ticks = int(round(HORIZON_S * motor.command_rate_hz))
     setpoints = np.repeat(np.array(knots), -(-ticks // len(knots)), axis=0)[:ticks]
     cmd = motor_positions(setpoints[None], engine.timestep * np.arange(n), motor)[0]

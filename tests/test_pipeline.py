@@ -64,6 +64,7 @@ def test_finished_conditions_are_reused_and_stale_ones_recomputed(cfg, tmp_path,
     assert all(r["evaluations"] == 20 for r in first)
 
 
+@pytest.mark.slow  # a dask LocalCluster and a loky pool, each starting worker processes: 15-20 s under load
 def test_dask_local_cluster_gives_the_same_records_as_loky(cfg, tmp_path):
     loky = par.run_conditions(refine_job, items(cfg), tmp_path / "loky",
                               {**cfg["parallel"], "backend": "loky", "n_jobs": 2, "nthread": 1}, key_parts=0,
@@ -148,9 +149,12 @@ def test_smoke_pipeline_reproduces(tmp_path):
     params = yaml.safe_load((a / "params.yaml").read_text())
     assert params["profile"]["name"] == "smoke" and params["profile"]["settings"] == ["grasp", "throw90"]
     refine = metrics["refine/grasp.json"]
-    assert f"| ours | {refine['successes']}/{refine['n']} " in (a / "reports" / "grasp.md").read_text()
+    grasp = (a / "reports" / "grasp.md").read_text()
+    assert f"`model.start` | {refine['successes']}/{refine['n']} " in grasp
+    nn = metrics["refine_nn/grasp.json"]  # the paper's method on every test condition, beside our default start
+    assert f"(the paper's method: from the MLP's prediction) | {nn['successes']}/{nn['n']} " in grasp
     throw = metrics["refine/throw90.json"]
-    assert f"| trial 3: 90 deg | ours | {throw['successes']}/{throw['n']} " in (a / "reports" / "throw.md").read_text()
+    assert f"`model.start` | {throw['successes']}/{throw['n']} " in (a / "reports" / "throw.md").read_text()
     assert (a / "mlflow.db").is_file()
     for setting, m in (("grasp", refine), ("throw90", throw)):
         assert len(list((a / "results" / "refine_eval" / setting / "cmaes").glob("*.json"))) == m["n"]

@@ -71,9 +71,10 @@ def test_a_diverged_rollout_is_scored_as_a_failure(tmp_path, monkeypatch):
         assert ev.cost[0] == problem.weights.failure_penalty
 
 
-def test_solve_command_writes_solution_commands_and_figure(tmp_path):
+def test_solve_command_writes_solution_commands_and_figure(tmp_path, mlflow_store):
     out = tmp_path / "solve"
-    main(["solve", "--out", str(out), "object.x=-0.04", "object.z=0.40", "budget=33", "parallel.nthread=2"])
+    main(["solve", "--out", str(out), "object.x=-0.04", "object.z=0.40", "budget=33", "parallel.nthread=2",
+          f"tracking.store={mlflow_store}"])  # its run goes to a store of the test's own
     summary = json.loads((out / "solution.json").read_text())
     assert summary["condition"]["object_x_m"] == -0.04 and summary["evaluations"] <= 33
     assert len(summary["p"]) == 24
@@ -112,17 +113,22 @@ def test_a_success_counts_only_if_it_also_passes_at_the_finer_timestep(engine):
     plain = Problem(engine, cond, box, grasp_spec=loose, motor=None, verify_timestep_divisor=1)
     fine = Problem(engine.finer(4), cond, box, grasp_spec=loose, motor=None, verify_timestep_divisor=1)
     verified = Problem(engine, cond, box, grasp_spec=loose, verify_timestep_divisor=4, motor=None)
-    at_dt, fine_ev, ev = plain.evaluate(params), fine.evaluate(params), verified.evaluate(params)
-    at_fine = fine_ev.success
-    assert at_dt.success.any()  # the re-check is exercised
-    np.testing.assert_array_equal(ev.success, at_dt.success & at_fine)
+    at_dt, ev = plain.evaluate(params), verified.evaluate(params)
+    passed = at_dt.success
+    assert passed.any()  # the re-check is exercised
+    # the finer timestep only for the candidates that pass at dt (4 rollouts' cost each; a rollout does not depend
+    # on its batch neighbours): elsewhere neither the verdict nor the cost below reads it
+    fine_ev = fine.evaluate(params[passed])
+    at_fine, fine_cost = np.zeros_like(passed), np.full(len(params), np.nan)
+    at_fine[passed], fine_cost[passed] = fine_ev.success, fine_ev.cost
+    np.testing.assert_array_equal(ev.success, passed & at_fine)
     np.testing.assert_array_equal(ev.cost, at_dt.cost)
     # verify_worst_cost: only the candidates that fail the re-check take the worse of the two costs
-    fragile = at_dt.success & ~at_fine
+    fragile = passed & ~at_fine
     assert fragile.any()
     worst = dataclasses.replace(verified, verify_worst_cost=True).evaluate(params)
     np.testing.assert_array_equal(worst.success, ev.success)
-    np.testing.assert_array_equal(worst.cost, np.where(fragile, np.maximum(at_dt.cost, fine_ev.cost), at_dt.cost))
+    np.testing.assert_array_equal(worst.cost, np.where(fragile, np.maximum(at_dt.cost, fine_cost), at_dt.cost))
     assert engine.finer(4) is engine.finer(4) and engine.finer(1) is engine
     with pytest.raises(ValueError, match="verify_timestep_divisor"):
         Problem(engine, cond, box, verify_timestep_divisor=0, motor=None)

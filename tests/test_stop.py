@@ -287,3 +287,19 @@ def test_a_stop_signal_during_a_tracking_store_write_is_raised_when_the_write_en
     assert run.returncode == 128 + signal.SIGTERM, run.stderr[-2000:]
     assert "stopping: SIGTERM received" in run.stderr
     assert "inner write finished" in run.stdout and "after the writes" not in run.stdout
+
+
+def test_a_stop_signal_inside_deferred_stop_is_raised_when_the_block_ends(tmp_path):
+    """The swap of a finished output folder for the old one (stages/common.py atomic_folder) is never cut in half."""
+    script = tmp_path / "swap.py"
+    script.write_text(
+        "import os, signal\n"
+        "from spirob_olr.pipeline.stopping import arm_clean_stop, deferred_stop\n"
+        "arm_clean_stop(with_parent=False)\n"
+        "with deferred_stop():\n"
+        "    os.kill(os.getpid(), signal.SIGTERM)\n"
+        "    print('block finished', flush=True)\n"
+        "print('after the block', flush=True)\n")
+    run = subprocess.run([sys.executable, str(script)], env=_env(), capture_output=True, text=True, timeout=120)
+    assert run.returncode == 128 + signal.SIGTERM, run.stderr[-2000:]
+    assert "block finished" in run.stdout and "after the block" not in run.stdout

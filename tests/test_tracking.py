@@ -1,5 +1,6 @@
 """MLflow setup on a temporary SQLite store: URI, experiment, stage runs, and the Lightning logger."""
 
+import json
 import os
 from dataclasses import dataclass
 from pathlib import Path
@@ -176,3 +177,83 @@ def test_a_stop_inside_a_nested_run_waits_for_the_block_then_ends_it_killed(stor
     got = client.get_run(child.info.run_id)
     assert got.info.status == "KILLED" and got.data.metrics == {"success": 1.0}
     assert client.get_run(run.info.run_id).info.status == "KILLED"
+
+
+def _record(directory: Path, cid: str, success: bool) -> Path:
+    """A per-condition record as the stages write it (checksum included)."""
+    from spirob_olr.pipeline.parallel import record_checksum
+
+    record = {"condition_id": cid, "method": "cmaes", "budget": 8, "seed": 1, "xi": [0.1, 0.2], "success": success,
+              "evaluations": 3, "best_cost": -1.5, "evals_to_success": None, "p": [0.5] * 24}
+    record["checksum"] = record_checksum(record)
+    directory.mkdir(parents=True, exist_ok=True)
+    path = directory / f"{cid}.json"
+    path.write_text(json.dumps(record))
+    return path
+
+
+def _rebuilt(client, exp_id) -> dict:
+    """{run name: run} of the rebuilt runs (active ones) of the experiment."""
+    return {r.info.run_name: r for r in client.search_runs([exp_id], f"tags.{tracking.REBUILD_KEY} LIKE '%'")}
+
+
+def test_rebuild_store_logs_stages_and_records_once_and_replaces_what_changed(tmp_path, store):
+    """Run twice it adds nothing; a changed record replaces its run only; a changed metrics file its stage's
+    runs; a tampered record stops the rebuild before any write; runs it did not log are left alone."""
+    uri, exp_id = store
+    (tmp_path / "metrics").mkdir()
+    metrics = tmp_path / "metrics" / "experts.json"
+    metrics.write_text(json.dumps({"successes": 2, "rate": {"grasp": 0.5}, "note": "text"}))
+    records = [_record(tmp_path / "data", cid, True) for cid in ("c1", "c2")]
+    snapshot = tracking.StageSnapshot("experts@grasp", {"optimizer": {"budget": 8}}, {"cmd": "x"},
+                                      {"profile": "smoke"}, (metrics,), tuple(records))
+    plain = tracking.StageSnapshot("build_model", {"optimizer": {"budget": 8}}, {"cmd": "y"})
+    other = tracking.log_run(uri, "ignored", "someone else's run")  # another experiment
+    with tracking.start_stage_run("experts@grasp", {}):  # a `dvc repro` run in the same experiment: not touched
+        pass
+    from spirob_olr.pipeline.parallel import RecordError, read_record
+
+    args = (uri, MlflowClient(uri).get_experiment(exp_id).name, [snapshot, plain], tmp_path, read_record)
+    assert tracking.rebuild_store(*args) == {"stages": 2, "conditions": 2, "logged_stages": 2,
+                                             "logged_conditions": 2, "deleted": 0}
+    client = MlflowClient(uri)
+    runs = _rebuilt(client, exp_id)
+    assert sorted(runs) == ["build_model", "c1", "c2", "experts@grasp"]
+    stage = runs["experts@grasp"]
+    assert stage.info.status == "FINISHED" and stage.data.params == {"optimizer.budget": "8"}
+    assert stage.data.metrics == {"successes": 2.0, "rate.grasp": 0.5}
+    assert stage.data.tags["stage"] == "experts@grasp" and stage.data.tags["profile"] == "smoke"
+    assert json.loads(Path(client.download_artifacts(stage.info.run_id, "metrics/experts.json")).read_text()) == \
+        json.loads(metrics.read_text())
+    child = runs["c1"]
+    assert child.data.tags["mlflow.parentRunId"] == stage.info.run_id and child.info.status == "FINISHED"
+    assert child.data.params["condition_id"] == "c1" and child.data.params["xi.1"] == "0.2"
+    assert child.data.metrics == {"success": 1.0, "evaluations": 3.0, "best_cost": -1.5}
+    assert json.loads(Path(client.download_artifacts(child.info.run_id, "record.json")).read_text()) == \
+        json.loads(records[0].read_text())
+    ids = {name: r.info.run_id for name, r in runs.items()}
+
+    assert tracking.rebuild_store(*args)["logged_conditions"] == 0  # idempotent
+    assert {name: r.info.run_id for name, r in _rebuilt(client, exp_id).items()} == ids
+
+    _record(tmp_path / "data", "c2", False)  # a re-run condition: a new record and checksum
+    assert tracking.rebuild_store(*args) == {"stages": 2, "conditions": 2, "logged_stages": 0,
+                                             "logged_conditions": 1, "deleted": 1}
+    runs = _rebuilt(client, exp_id)
+    assert runs["c2"].info.run_id != ids["c2"] and runs["c2"].data.metrics["success"] == 0.0
+    assert {n: runs[n].info.run_id for n in ("c1", "experts@grasp", "build_model")} == \
+        {n: ids[n] for n in ("c1", "experts@grasp", "build_model")}
+
+    metrics.write_text(json.dumps({"successes": 1}))  # the stage's metrics changed: its runs are logged anew
+    counts = tracking.rebuild_store(*args)
+    assert (counts["logged_stages"], counts["logged_conditions"], counts["deleted"]) == (1, 2, 3)
+    assert _rebuilt(client, exp_id)["experts@grasp"].data.metrics == {"successes": 1.0}
+    assert len(_rebuilt(client, exp_id)) == 4
+
+    records[0].write_text(records[0].read_text().replace('"budget": 8', '"budget": 9'))
+    before = {r.info.run_id for r in client.search_runs([exp_id])}
+    with pytest.raises(RecordError, match="tampered record .*c1.json"):
+        tracking.rebuild_store(*args)
+    assert {r.info.run_id for r in client.search_runs([exp_id])} == before
+    assert len(client.search_runs([exp_id], "attributes.run_name = 'experts@grasp'")) == 2  # dvc's run kept
+    assert client.get_run(other).info.status == "FINISHED"

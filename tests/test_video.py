@@ -316,3 +316,27 @@ def test_a_throw_the_video_cannot_show_is_a_stated_failure():
     lost[:int(np.flatnonzero(contact)[-1])] = False  # not tracked before the slide
     est, why = estimate_release(times, xz, lost, contact, TRACKER, MU_G, DAMPING)
     assert est is None and "not tracked" in why
+
+
+def test_render_rolls_out_what_the_configured_motors_execute(tmp_path):
+    """A full left pull from slack: through the motors the cable moves at most 80 mm/s (0.25 of the 320 mm stroke
+    per second), as in every rollout of the pipeline; --ideal-motors jumps to the command at once."""
+    import argparse
+    from pathlib import Path
+
+    from spirob_olr.cli import load_config
+    from spirob_olr.config import problem_spec_from_cfg
+    from spirob_olr.hardware.commands import render_commands
+    from spirob_olr.sim import RolloutEngine
+
+    cfg = load_config([], str(Path(__file__).resolve().parents[1] / "conf"))
+    spec = problem_spec_from_cfg(cfg)
+    engine = RolloutEngine(spec.scene, nthread=1)
+    args = argparse.Namespace(record=None, p=None, trial=None, commands=None, constant=[1.0, 0.0], horizon=0.5,
+                              object=None, obstacle=None, ideal_motors=False)
+    limited, _, _ = render_commands(args, cfg, spec, engine)
+    rate = cfg["actuation"]["motor"]["rate_limit_mm_s"] / cfg["robot"]["stroke_mm"]  # stroke fractions per s
+    steps = np.abs(np.diff(limited[:, 0]))
+    assert steps.max() <= rate * engine.timestep * (1 + 1e-9) and limited[-1, 0] < 0.7
+    ideal, _, _ = render_commands(argparse.Namespace(**{**vars(args), "ideal_motors": True}), cfg, spec, engine)
+    np.testing.assert_array_equal(ideal[:, 0], 1.0)

@@ -357,7 +357,8 @@ def _pairs(m):
 
 def test_train_warmstart_returns_a_per_epoch_history(tmp_path):
     xi, p = _pairs(20)
-    res = train_warmstart(xi, p, DEFAULT_BOUNDS, WarmStartConfig(max_epochs=4, mirror_augment=False), tmp_path)
+    res = train_warmstart(xi, p, DEFAULT_BOUNDS, WarmStartConfig(max_epochs=4, mirror_augment=False,
+                                                                 early_stopping_patience=0), tmp_path)
     h = res.history
     assert h["epoch"] == [1, 2, 3, 4]
     assert len(h["train_loss"]) == len(h["val_loss"]) == 4
@@ -366,6 +367,7 @@ def test_train_warmstart_returns_a_per_epoch_history(tmp_path):
     # the last epoch's validation loss is the final-weights validation metric (float32 vs float64 sums)
     assert h["val_loss"][-1] == pytest.approx(res.metrics["val_loss"], rel=1e-5)
     assert len(by_gid(plot_training_curves(h).axes[0].lines, "train_loss")[0].get_xdata()) == 4
+    assert by_gid(plot_training_curves(h, best_epoch=2).axes[0].lines, "best_epoch")[0].get_xdata()[0] == 2
     single = train_warmstart(xi[:1], p[:1], DEFAULT_BOUNDS, WarmStartConfig(max_epochs=2, mirror_augment=False),
                              tmp_path / "one")
     assert single.history["epoch"] == [1, 2] and len(single.history["train_loss"]) == 2

@@ -141,7 +141,7 @@ def test_start_ablations_refine_from_their_warm_start_and_cost_ablations_from_th
         np.testing.assert_allclose(rec["start_p"], expected)
         assert rec["evaluations"] <= 2
     with pytest.raises(ValueError, match="pass warm_start"):
-        run_ablation(cfg, spec, "grasp", "mlp_start", conditions, configured, tmp_path / "x")
+        run_ablation(cfg, spec, "grasp", "nearest_start", conditions, configured, tmp_path / "x")
 
 
 def test_the_mlp_cmaes_baseline_is_cmaes_from_the_mlp_start(model_dir, tmp_path):

@@ -8,6 +8,7 @@ activation: silu
 learning_rate: 0.003
 weight_decay: 0.0001
 max_epochs: 400
+early_stopping_patience: 50  # keep the best validation epoch's weights (the loss rose 36 % from epoch ~10 to 400 without it)
 batch_size: 32
 val_fraction: 0.15
 seed: 0

@@ -23,10 +23,10 @@ throw:                         # per direction setting
   refine_budget: 3000
 expert_stop_on_success: false  # experts keep the best solution within the budget (the paper)
 baselines:                     # Table II: every method on every setting's whole test set
-  methods: [mlp_cmaes, de, spsa, turbo, nelder_mead, ws_cmaes, nearest_cmaes]
+  methods: [de, spsa, turbo, nelder_mead, ws_cmaes, nearest_cmaes]
   settings: [grasp, throw135, throw45, throw90]
   n_test: 500                  # capped by each setting's test-set size (100 per throw direction)
 ablations:                     # Table III (grasp, 500 conditions)
-  names: [mlp_start, nearest_start, nearest_mirror_start, no_wrap, no_gap, no_nn]
+  names: [nearest_start, nearest_mirror_start, no_wrap, no_gap, no_nn]
   n_test: 500
   cost_start: mlp               # no_wrap / no_gap refine from the paper's NN start (its ablations did)

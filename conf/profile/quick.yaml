@@ -25,10 +25,10 @@ throw:                         # per direction setting
 # at a fraction of the cost (the paper keeps the best within the budget: paper.yaml)
 expert_stop_on_success: true
 baselines:                     # Table II: other refiners, same NN start and budget (TuRBO-1 is slow per rollout)
-  methods: [mlp_cmaes, de, spsa, turbo, nelder_mead, ws_cmaes, nearest_cmaes]
+  methods: [de, spsa, turbo, nelder_mead, ws_cmaes, nearest_cmaes]
   settings: [grasp]
   n_test: 4                    # the first 4 grasp test conditions
 ablations:                     # Table III (grasp)
-  names: [mlp_start, nearest_start, nearest_mirror_start, no_wrap, no_gap, no_nn]
+  names: [nearest_start, nearest_mirror_start, no_wrap, no_gap, no_nn]
   n_test: 6
   cost_start: mlp               # no_wrap / no_gap refine from the paper's NN start (its ablations did)

@@ -10,6 +10,11 @@ Exit status: 0 done (for ``solve``: a verified success); 2 bad input (one line
 naming the key, the value and what is allowed, before any work; the traceback
 only with ``--verbose`` or ``HYDRA_FULL_ERROR=1``); 3 ``solve`` found no
 verified success within its budget; 1 ``simulate``'s rollout diverged.
+
+MLflow: ``dvc repro``'s stages log into ``tracking.store``; ``mlflow-rebuild``
+rebuilds that store from a checkout's committed records (a fresh clone has
+none); every ``solve`` (and sweep, its jobs nested) is a run of the experiment
+``<tracking.experiment>-solve``.
 """
 
 from __future__ import annotations
@@ -76,33 +81,47 @@ def cmd_model(args, cfg) -> int:
     return 0
 
 
-def _read_commands(args, nstep: int, dt: float) -> np.ndarray:
-    """(nstep, 2) commands from --constant or a file (.npy (n, 2) or CSV t,u_L,u_R), held between samples."""
-    from .hardware.export import zoh_commands
+def _read_commands(args, nstep: int, dt: float, motor=None, stroke_mm: Optional[float] = None) -> np.ndarray:
+    """(nstep, 2) cable positions u in [0, 1] at every physics step ``dt`` (s) while ``motor`` executes the
+    commands of --constant or --commands: a .npy (n, 2) of u spread over the rollout, a CSV ``t_s,u_L,u_R``
+    (s, then u; e.g. solve's commands_100hz.csv) or a hardware export CSV ``t_s,left_mm,right_mm`` (mm, u =
+    mm / ``stroke_mm``). Each command is held until the next; a rate-limited ``motor`` (a MotorSpec, as the
+    rollout's) is sent the held command at its command rate and follows it at its rate limit, an ideal one
+    (None) is at the held command."""
+    from .hardware.export import CSV_HEADER, held_setpoints, read_trial_csv
 
     if args.commands is None:
-        return np.tile(np.clip(args.constant, 0, 1), (nstep, 1))
-    path = Path(args.commands)
-    if path.suffix == ".npy":
+        times, data = np.zeros(1), np.clip(np.atleast_2d(args.constant), 0, 1)
+    elif Path(args.commands).suffix == ".npy":
+        path = Path(args.commands)
         data = np.load(path, allow_pickle=False)
         times = np.linspace(0, (nstep - 1) * dt, len(data))
     else:
-        table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
-        if table.shape[1] != 3:
-            raise SystemExit(f"{path}: expected columns t,u_L,u_R, got {table.shape[1]} columns")
-        times, data = table[:, 0], table[:, 1:]
+        path = Path(args.commands)
+        with open(path) as f:
+            header = f.readline().strip()
+        if header == CSV_HEADER:  # a hardware export file: displacements in mm
+            times, mm = read_trial_csv(path)
+            data = mm / stroke_mm
+        else:
+            table = np.loadtxt(path, delimiter=",", skiprows=1, ndmin=2)
+            if table.shape[1] != 3:
+                raise SystemExit(f"{path}: expected columns t_s,u_L,u_R, got {table.shape[1]} columns")
+            times, data = table[:, 0], table[:, 1:]
     if data.ndim != 2 or data.shape[1] != 2:
-        raise SystemExit(f"{path}: expected (n, 2) commands, got shape {data.shape}")
-    return zoh_commands(times, data, 1.0, dt, duration_s=nstep * dt)  # u in [0, 1]: a stroke of 1
+        raise SystemExit(f"{args.commands}: expected (n, 2) commands, got shape {data.shape}")
+    return held_setpoints(times, data, nstep, dt, motor)
 
 
 def cmd_simulate(args, cfg) -> int:
+    from .config import motor_from_cfg
     from .viz import plot_rollout
 
     engine = _engine(cfg)
     horizon = args.horizon if args.horizon is not None else cfg["horizon_s"]
     nstep = engine.nstep_for(horizon)
-    commands = _read_commands(args, nstep, engine.timestep)
+    motor = None if args.ideal_motors else motor_from_cfg(cfg)
+    commands = _read_commands(args, nstep, engine.timestep, motor, float(cfg["robot"]["stroke_mm"]))
     traj = engine.run(commands[None], tuple(args.object))
     out = Path(args.out)
     out.mkdir(parents=True, exist_ok=True)
@@ -110,7 +129,9 @@ def cmd_simulate(args, cfg) -> int:
     fig = plot_rollout(traj, 0, engine.scene.object.radius_m,
                        title=f"object start ({args.object[0]:.3f}, {args.object[1]:.3f}) m")
     fig.savefig(out / "rollout.png", dpi=120)
-    print(f"wrote {out / 'trajectory.npz'} and {out / 'rollout.png'}")
+    motors = ("ideal motors" if motor is None or not motor.limited else
+              f"motors: {motor.command_rate_hz:g} Hz hold, {motor.rate_limit_mm_s:g} mm/s (actuation.motor)")
+    print(f"wrote {out / 'trajectory.npz'} and {out / 'rollout.png'} ({motors})")
     print(f"diverged: {bool(traj.diverged[0])}; tip at end {np.round(traj.tip[0, -1], 4).tolist()} m; "
           f"object at end {np.round(traj.object_pos[0, -1], 4).tolist()} m; "
           f"units touching the object at end: {int(traj.unit_contact[0, -1].sum())}")
@@ -205,16 +226,17 @@ def _check_warm_start(model_dir: Path, kind: str) -> None:
                          f"written by the train_warmstart stage (models/warmstart)")
 
 
-def solve_and_report(cfg: dict[str, Any], out: Path) -> int:
+def solve_and_report(cfg: dict[str, Any], out: Path, track: bool = True) -> int:
     """Solve the condition of ``cfg`` (conf/solve.yaml composed) with the refiner ``method`` names
     (conf/refiner, CMA-ES by
     default; the common initial step is optimizer.sigma0) from the neutral p, or with ``warm_start`` (a trained
     model directory) from its ``model.start`` proposal (``model.start_candidates`` of them); write it into
-    ``out``; returns the exit status."""
+    ``out``; with ``track``, log it as an MLflow run (:func:`log_solve_run`); returns the exit status."""
     from .config import problem_spec_from_cfg
     from .pipeline.solve import solve_with, write_solution
     from .sim import RolloutEngine
 
+    composed = cfg
     refiner, warm_start = cfg["method"], cfg["warm_start"]
     cfg, condition = check_solve_inputs(cfg)
     spec = problem_spec_from_cfg(cfg)
@@ -238,10 +260,49 @@ def solve_and_report(cfg: dict[str, Any], out: Path) -> int:
                    f"fails the re-check at timestep / {summary['verify_timestep_divisor']})")
     else:
         verdict = f"no verified success within {n} rollouts"
-    print(f"{condition.condition_id}: {verdict}, best cost {summary['best_cost']:.3f}, "
-          f"{summary['wall_time_s']:.1f} s")
+    # the saved p's cost (the first success's when one was found), not the lowest the search saw
+    print(f"{condition.condition_id}: {verdict}, cost {summary['cost']:.3f}, {summary['wall_time_s']:.1f} s")
     print(f"wrote {out}/solution.json, commands_100hz.csv, solve.png")
+    if track and log_solve_run(composed, out):
+        print(f"logged to MLflow: {composed['tracking']['store']}, experiment {solve_experiment(composed)}")
     return 0 if summary["success"] else EXIT_NO_SUCCESS
+
+
+SOLVE_METRICS = ("success", "success_at_timestep", "evaluations", "evals_to_success", "cost", "best_cost",
+                 "start_cost", "wall_time_s")
+"""The entries of solution.json a solve's MLflow run holds as metrics (``evaluations``: rollouts)."""
+
+
+def solve_experiment(cfg: dict[str, Any]) -> str:
+    """The MLflow experiment of ``solve`` runs: ``<tracking.experiment>-solve``, beside the pipeline's."""
+    return f"{cfg['tracking']['experiment']}-solve"
+
+
+def log_solve_run(cfg: dict[str, Any], out: Path, parent_run_id: Optional[str] = None,
+                  tags: Optional[dict[str, str]] = None, name: Optional[str] = None) -> Optional[str]:
+    """Log the solve written into ``out`` (its solution.json) as a run of :func:`solve_experiment` in the store
+    ``tracking.store`` (relative to the working directory): ``cfg`` (the composed config) as params,
+    :data:`SOLVE_METRICS` as metrics, solution.json and commands_100hz.csv as artifacts. The solution is on disk
+    already, so a store that cannot be written is a warning, not a failure; returns the run id (None then)."""
+    import json
+
+    from mlflow.exceptions import MlflowException
+
+    from .tracking import git_commit, log_run, tracking_uri
+
+    summary = json.loads((Path(out) / "solution.json").read_text())
+    store = cfg["tracking"]["store"]
+    try:
+        return log_run(tracking_uri(store), solve_experiment(cfg), name or summary["condition_id"], params=cfg,
+                       metrics={k: summary.get(k) for k in SOLVE_METRICS},
+                       tags={"command": "solve", "condition_id": summary["condition_id"],
+                             "output_dir": str(Path(out).resolve()), **git_commit(REPO_CONF.parent), **(tags or {})},
+                       artifacts=[Path(out) / "solution.json", Path(out) / "commands_100hz.csv"],
+                       parent_run_id=parent_run_id)
+    except (MlflowException, OSError) as err:
+        print(f"spirob-olr: warning: {out} is written but not logged to the MLflow store {store}: "
+              f"{str(err).strip().splitlines()[0] if str(err).strip() else type(err).__name__}", file=sys.stderr)
+        return None
 
 
 # @hydra.main returns nothing: the run (or, for --multirun, the SweepSummary callback) leaves its exit status here.
@@ -251,16 +312,20 @@ _solve_status = [EXIT_NO_SUCCESS]
 def solve_job(cfg) -> int:
     """The Hydra task of ``spirob-olr solve``: one solve into this job's output directory (hydra.run / sweep dir)."""
     from hydra.core.hydra_config import HydraConfig
+    from hydra.types import RunMode
     from omegaconf import OmegaConf
 
+    hydra_cfg = HydraConfig.get()
+    # a sweep's jobs run in parallel processes, and SQLite takes one writer: SweepSummary logs them at the end
     _solve_status[0] = solve_and_report(OmegaConf.to_container(cfg, resolve=True),
-                                        Path(HydraConfig.get().runtime.output_dir))
+                                        Path(hydra_cfg.runtime.output_dir), track=hydra_cfg.mode != RunMode.MULTIRUN)
     return _solve_status[0]
 
 
 class SweepSummary(Callback):
     """Hydra callback (``hydra.callbacks`` in conf/solve.yaml): at the end of a ``--multirun`` it writes
-    sweep_summary.csv and .json (one row per job: overrides, success, rollouts, cost) into the sweep directory.
+    sweep_summary.csv and .json (one row per job: overrides, success, rollouts, cost) into the sweep directory,
+    and logs the sweep as an MLflow run with one nested run per job that wrote a solution (:func:`log_solve_run`).
 
     The exit status of the sweep is 0 when every job found a verified success, else 3.
     """
@@ -277,6 +342,37 @@ class SweepSummary(Callback):
         solved = sum(bool(r["success"]) for r in rows)
         _solve_status[0] = 0 if rows and solved == len(rows) else EXIT_NO_SUCCESS
         print(f"sweep: {solved}/{len(rows)} jobs with a verified success; wrote {sweep_dir}/sweep_summary.csv, .json")
+        self._log(config, rows, sweep_dir, solved)
+
+    @staticmethod
+    def _log(config, rows: list[dict], sweep_dir: Path, solved: int) -> None:
+        from mlflow.exceptions import MlflowException
+        from omegaconf import OmegaConf
+
+        from .tracking import log_run, tracking_uri
+
+        cfg = OmegaConf.to_container(config, resolve=False)
+        cfg.pop("hydra", None)
+        overrides = " ".join(config.hydra.overrides.task)
+        try:  # the parent first, ended once its jobs are in: a stopped sweep leaves it RUNNING, not FINISHED
+            parent = log_run(tracking_uri(cfg["tracking"]["store"]), solve_experiment(cfg), f"sweep {sweep_dir.name}",
+                             params={"overrides": overrides, "sweep_dir": str(sweep_dir.resolve())},
+                             metrics={"jobs": len(rows), "successes": solved}, tags={"command": "solve --multirun"},
+                             status=None)
+        except (MlflowException, OSError) as err:
+            print(f"spirob-olr: warning: the sweep is not logged to MLflow: {str(err).strip()[:200]}", file=sys.stderr)
+            return
+        for row in rows:
+            job_dir = Path(row["dir"])
+            if (job_dir / "solution.json").is_file():
+                job_cfg = OmegaConf.to_container(OmegaConf.load(job_dir / ".hydra" / "config.yaml"), resolve=True)
+                log_solve_run(job_cfg, job_dir, parent_run_id=parent, name=f"job {row['job']}: {row['condition_id']}",
+                              tags={"job": str(row["job"]), "overrides": row["overrides"]})
+        from mlflow.tracking import MlflowClient
+
+        MlflowClient(tracking_uri(cfg["tracking"]["store"])).set_terminated(parent, "FINISHED")
+        print(f"logged to MLflow: {cfg['tracking']['store']}, experiment {solve_experiment(cfg)}, run "
+              f"'sweep {sweep_dir.name}' with {sum(Path(r['dir'], 'solution.json').is_file() for r in rows)} jobs")
 
 
 def _refuse_options(options: Sequence[str]) -> int:
@@ -311,13 +407,16 @@ def solve_main(hydra_args: Sequence[str], out: Optional[str], config_dir: Option
     flags, unknown = get_args_parser().parse_known_args(list(hydra_args))
     if unknown:
         return _refuse_options(unknown)
-    overrides = rewrite_aliases(flags.overrides) + ([f"solve.out={out}"] if out else [])
+    multirun = flags.multirun or "hydra.mode=MULTIRUN" in flags.overrides
+    # --out: the one run's directory, or the sweep's (default ${solve.out}_sweep/<time>, conf/solve.yaml)
+    overrides = rewrite_aliases(flags.overrides) + ([f"hydra.sweep.dir={out}" if multirun else f"solve.out={out}"]
+                                                    if out else [])
     conf = find_config_dir(config_dir)
     inspects = bool(flags.help or flags.hydra_help or flags.cfg or flags.info or flags.shell_completion)
     if not inspects:  # a run or a sweep
         job = overrides
         try:
-            for job in solve_jobs(overrides, flags.multirun or "hydra.mode=MULTIRUN" in overrides):
+            for job in solve_jobs(overrides, multirun):
                 check_solve_inputs(load_config(job, str(conf), "solve"))
         except Exception as err:
             return _bad_input(err, verbose, job, str(conf), "solve")
@@ -330,6 +429,74 @@ def solve_main(hydra_args: Sequence[str], out: Optional[str], config_dir: Option
     finally:
         sys.argv = saved
     return 0 if inspects else _solve_status[0]
+
+
+RECORD_DIRS = ("data/experts/", "results/refine_eval/", "results/ablations/")
+"""Output folders of the per-condition stages: each JSON file in them is a record (one nested MLflow run)."""
+
+
+def committed_stages(repo: Path) -> tuple[list, dict[str, Any], list[Path]]:
+    """(a :class:`~spirob_olr.tracking.StageSnapshot` per stage of ``repo``'s dvc.yaml that has run (in dvc.lock, or
+    with outputs on disk), the validated params.yaml, the record files no stage writes): each snapshot with the
+    whole config, its dvc.lock entry, tags ``profile``, ``git_commit``, ``git_dirty``, its metrics files
+    (``metrics:`` outputs) and its record files (the JSON files of its outputs under :data:`RECORD_DIRS`)."""
+    from dvc.repo import Repo
+
+    from .pipeline.checks import check_config
+    from .tracking import StageSnapshot, git_commit
+
+    for name in ("dvc.yaml", "dvc.lock", "params.yaml"):
+        if not (repo / name).is_file():
+            raise InputError(f"--repo={repo}: no {name} there; allowed: a checkout of the pipeline "
+                             f"(dvc.yaml, dvc.lock, params.yaml)")
+    cfg = check_config(yaml.safe_load((repo / "params.yaml").read_text()))
+    lock = (yaml.safe_load((repo / "dvc.lock").read_text()) or {}).get("stages") or {}
+    tags = {"profile": cfg["profile"]["name"], **git_commit(repo)}
+    with Repo(str(repo)) as dvc_repo:  # expands foreach / matrix stages as `dvc repro` does
+        stages = list(dvc_repo.index.stages)
+    snapshots, claimed = [], set()
+    for stage in stages:
+        metric_files, record_files = [], []
+        for out in stage.outs:
+            rel, path = str(out.def_path), repo / str(out.def_path)
+            if out.metric and path.is_file():
+                metric_files.append(path)
+            elif path.is_dir() and f"{rel}/".startswith(RECORD_DIRS):
+                record_files.extend(sorted(path.glob("*.json")))
+        if stage.name not in lock and not (metric_files or record_files):  # never run: nothing committed
+            continue
+        claimed.update(record_files)
+        snapshots.append(StageSnapshot(stage.name, cfg, lock.get(stage.name), tags, tuple(metric_files),
+                                       tuple(record_files)))
+    orphans = sorted(p for d in RECORD_DIRS for p in (repo / d).rglob("*.json") if p not in claimed)
+    return snapshots, cfg, orphans
+
+
+def cmd_mlflow_rebuild(args) -> int:
+    """``spirob-olr mlflow-rebuild``: the MLflow store of a checkout (``tracking.store`` of its params.yaml) from
+    its committed records and metrics (:func:`~spirob_olr.tracking.rebuild_store`)."""
+    from .pipeline.parallel import RecordError, read_record
+    from .tracking import rebuild_store, tracking_uri
+
+    start = time.perf_counter()
+    repo = Path(args.repo).resolve()
+    snapshots, cfg, orphans = committed_stages(repo)
+    store = repo / cfg["tracking"]["store"]
+    try:
+        counts = rebuild_store(tracking_uri(store), cfg["tracking"]["experiment"], snapshots, repo, read_record)
+    except RecordError as err:  # raised before the store is written
+        raise InputError(f"{err}; allowed: a record as its stage wrote it (restore the committed file with git)") \
+            from None
+    print(f"{store}: experiment {cfg['tracking']['experiment']}: {counts['stages']} stage runs, "
+          f"{counts['conditions']} condition runs from the committed records; logged now "
+          f"{counts['logged_stages']} + {counts['logged_conditions']}, replaced {counts['deleted']}; "
+          f"{time.perf_counter() - start:.1f} s")
+    if orphans:  # e.g. the outputs of a stage removed from dvc.yaml: no stage run to nest them in
+        folders = sorted({p.parent.relative_to(repo).as_posix() for p in orphans})
+        print(f"spirob-olr: warning: {len(orphans)} record files are no output of a stage of dvc.yaml, not logged: "
+              f"{', '.join(folders)}", file=sys.stderr)
+    print(f"browse: mlflow ui --backend-store-uri {tracking_uri(store)}")
+    return 0
 
 
 def cmd_compose_params(args, cfg) -> int:
@@ -363,7 +530,11 @@ def build_parser() -> argparse.ArgumentParser:
     src = p.add_mutually_exclusive_group()
     src.add_argument("--constant", nargs=2, type=float, metavar=("U_L", "U_R"), default=[1.0, 0.0],
                      help="constant commands in [0, 1] (default 1 0: full left pull)")
-    src.add_argument("--commands", help=".npy (n, 2) or CSV with header and columns t,u_L,u_R (s, -, -)")
+    src.add_argument("--commands", help=".npy (n, 2), CSV with header and columns t_s,u_L,u_R (s, -, -; solve's "
+                                        "commands_100hz.csv) or a hardware export CSV t_s,left_mm,right_mm")
+    p.add_argument("--ideal-motors", action="store_true",
+                   help="cables follow the commands exactly (no 100 Hz hold, no rate limit); default: the "
+                        "configured motors (actuation.motor), as in every rollout of the pipeline and solve")
     p.add_argument("--object", nargs=2, type=float, metavar=("X", "Z"), default=[-0.04, 0.40],
                    help="object start in metres (default -0.04 0.40)")
     p.add_argument("--horizon", type=float, help="seconds (default: horizon_s from the config)")
@@ -375,6 +546,11 @@ def build_parser() -> argparse.ArgumentParser:
                        help="CMA-ES for one condition of a setting, a Hydra app (e.g. setting=throw90 object.x=0.1 "
                             "object.z=0.3; --multirun sweeps; --help for more)")
     p.add_argument("--out", help="output directory (default: solve.out from the config)")
+    p.set_defaults(func=None)
+
+    p = sub.add_parser("mlflow-rebuild", help="rebuild the MLflow store (tracking.store) of a checkout from its "
+                                              "committed records and metrics; run twice, it adds nothing")
+    p.add_argument("--repo", default=".", help="the checkout (default: the working directory)")
     p.set_defaults(func=None)
 
     p = sub.add_parser("compose-params", help="compose conf/ into params.yaml (what `dvc exp run` does)")
@@ -470,6 +646,15 @@ def main(argv: Optional[Sequence[str]] = None) -> int:
     bad = [o for o in overrides if o.startswith("-")]
     if bad:
         return _refuse_options(bad)
+    if args.command == "mlflow-rebuild":
+        if overrides:
+            print(f"spirob-olr: error: mlflow-rebuild takes no config overrides, got {overrides}; it reads the "
+                  "checkout's params.yaml (--repo)", file=sys.stderr)
+            return EXIT_BAD_INPUT
+        try:
+            return cmd_mlflow_rebuild(args)
+        except Exception as err:
+            return _bad_input(err, verbose, [], args.config_dir)
     try:
         cfg = load_config(overrides, args.config_dir)
         return args.func(args, cfg)

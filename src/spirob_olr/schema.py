@@ -158,6 +158,7 @@ class ModelSchema:
     learning_rate: float = MISSING
     weight_decay: float = MISSING
     max_epochs: int = MISSING
+    early_stopping_patience: int = MISSING
     batch_size: int = MISSING
     val_fraction: float = MISSING
     seed: int = MISSING

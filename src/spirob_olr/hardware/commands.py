@@ -64,18 +64,16 @@ def _obstacle(values) -> Optional[Any]:
     return None if values is None else ObstacleSpec(x_m=values[0], z_m=values[1], radius_m=values[2])
 
 
-def cmd_render(args, cfg) -> int:
-    from ..actuation import tendon_commands
+def render_commands(args, cfg, spec, engine) -> tuple[np.ndarray, tuple[float, float], Optional[Any]]:
+    """What ``render`` rolls out: cable positions u (nstep, 2) at every physics step as the configured motors
+    execute them (``--ideal-motors``: the commands themselves), the object start (m) and the obstacle."""
+    from ..actuation import executed_commands
     from ..conditions import TaskCondition
-    from ..config import problem_spec_from_cfg
-    from ..sim import RolloutEngine
-    from ..viz import video
-    from .export import read_trial_csv, zoh_commands
-    from .spec import hardware_from_cfg
+    from .export import held_setpoints, read_trial_csv, zoh_commands
 
-    hw, spec = hardware_from_cfg(cfg), problem_spec_from_cfg(cfg)
-    engine = RolloutEngine(spec.scene, nthread=1)
+    motor = None if args.ideal_motors else spec.motor  # the motors every rollout of the pipeline simulates
     horizon = float(args.horizon if args.horizon is not None else cfg["horizon_s"])
+    nstep = engine.nstep_for(horizon)
     obstacle = _obstacle(args.obstacle)
     object_xz = tuple(args.object) if args.object else (cfg["solve"]["x_m"], cfg["solve"]["z_m"])
     if args.record:
@@ -83,22 +81,36 @@ def cmd_render(args, cfg) -> int:
         cond = TaskCondition.from_dict(rec["condition"])
         obstacle = obstacle or cond.obstacle
         object_xz = (cond.object_x_m, cond.object_z_m)
-        commands = spec.problem(engine, cond).commands(np.asarray(rec["p"], dtype=float)[None])[0]
+        problem = spec.problem(engine, cond)
+        commands = executed_commands(np.asarray(rec["p"], dtype=float)[None], problem.times, problem.horizon_s,
+                                     spec.phase_width, motor)[0]
     elif args.p:
-        times = np.arange(engine.nstep_for(horizon)) * engine.timestep
-        commands = tendon_commands(_load_p(args.p), times, horizon, float(cfg["actuation"]["phase_width"]))[0]
+        commands = executed_commands(_load_p(args.p), np.arange(nstep) * engine.timestep, horizon, spec.phase_width,
+                                     motor)[0]
     elif args.trial:
         t, mm = read_trial_csv(Path(args.trial))
         commands = zoh_commands(t, mm, float(engine.scene.design.stroke_mm), engine.timestep,
-                                duration_s=len(t) * float(t[1] - t[0]) if len(t) > 1 else None)
+                                duration_s=len(t) * float(t[1] - t[0]) if len(t) > 1 else None, motor=motor)
     elif args.commands:
         table = np.loadtxt(args.commands, delimiter=",", skiprows=1, ndmin=2)
         if table.shape[1] != 3:
             raise SystemExit(f"{args.commands}: expected columns t,u_L,u_R, got {table.shape[1]}")
-        commands = zoh_commands(table[:, 0], table[:, 1:] * 1.0, 1.0, engine.timestep, duration_s=horizon)
+        commands = held_setpoints(table[:, 0], table[:, 1:], nstep, engine.timestep, motor)
     else:
         u = np.clip(np.asarray(args.constant, dtype=float), 0.0, 1.0)
-        commands = np.tile(u, (engine.nstep_for(horizon), 1))
+        commands = held_setpoints(np.zeros(1), u[None], nstep, engine.timestep, motor)
+    return commands, object_xz, obstacle
+
+
+def cmd_render(args, cfg) -> int:
+    from ..config import problem_spec_from_cfg
+    from ..sim import RolloutEngine
+    from ..viz import video
+    from .spec import hardware_from_cfg
+
+    hw, spec = hardware_from_cfg(cfg), problem_spec_from_cfg(cfg)
+    engine = RolloutEngine(spec.scene, nthread=1)
+    commands, object_xz, obstacle = render_commands(args, cfg, spec, engine)
     traj, path = video.render_rollout(engine, commands, object_xz, Path(args.out), hw.camera, obstacle=obstacle,
                                       fps=args.fps, size=args.size)
     n = len(video.frame_indices(len(traj.times), engine.timestep, args.fps or hw.camera.fps))
@@ -248,6 +260,9 @@ def add_commands(sub) -> None:
     p.add_argument("--object", nargs=2, type=float, metavar=("X", "Z"), help="object start (m; default solve.*)")
     p.add_argument("--obstacle", nargs=3, type=float, metavar=("X", "Z", "R"), help="stationary cylinder (m)")
     p.add_argument("--horizon", type=float, help="seconds for --p, --commands, --constant (default horizon_s)")
+    p.add_argument("--ideal-motors", action="store_true",
+                   help="cables follow the commands exactly (no 100 Hz hold, no rate limit); default: the "
+                        "configured motors (actuation.motor), as every rollout of the pipeline")
     p.add_argument("--fps", type=float, help="frame rate (default hardware.camera.fps)")
     p.add_argument("--size", nargs=2, type=int, metavar=("W", "H"), help="frame size in px (multiples of 16)")
     p.add_argument("--out", default="outputs/render/video.mp4", help=".mp4 or .gif")

@@ -36,6 +36,7 @@ from __future__ import annotations
 import dataclasses
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Callable, Optional
@@ -229,6 +230,20 @@ def zoh_step_count(duration_s: float, dt: float) -> int:
     return max(1, int(round(duration_s / dt)))
 
 
+def held_setpoints(times_s: np.ndarray, u: np.ndarray, nstep: int, dt: float,
+                   motor: Optional[MotorSpec]) -> np.ndarray:
+    """Cable positions u (nstep, 2) at every physics step ``dt`` (s) while ``motor`` executes setpoints ``u``
+    (n, 2, normalized) each held from its time in ``times_s`` (n,) s until the next, as a rollout's motors do:
+    a rate-limited motor is sent the held setpoint once per command period and follows it at its rate limit
+    from its start position (:func:`~spirob_olr.actuation.motor_positions`); an ideal one (None or unlimited)
+    is at the held setpoint."""
+    if motor is None or not motor.limited:
+        return zoh_commands(times_s, u, 1.0, dt, duration_s=nstep * dt)  # a stroke of 1: u itself
+    period = 1.0 / motor.command_rate_hz
+    setpoints = zoh_commands(times_s, u, 1.0, period, duration_s=nstep * dt + period)
+    return motor_positions(setpoints[None], np.arange(nstep) * dt, motor)[0]
+
+
 def zoh_commands(times_s: np.ndarray, displacement_mm: np.ndarray, stroke_mm: float, dt: float,
                  duration_s: Optional[float] = None, motor: Optional[MotorSpec] = None) -> np.ndarray:
     """Normalized cable positions u (nstep, 2) at every physics step while the motors execute a command file.
@@ -266,7 +281,9 @@ def write_trial_csv(trial: ExportedTrial, path: Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
     table = np.column_stack([trial.times_s, trial.displacement_mm])
-    np.savetxt(path, table, delimiter=",", header=CSV_HEADER, comments="", fmt=["%.4f", "%.9f", "%.9f"])
+    tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")  # then renamed: a stop never leaves half a file
+    np.savetxt(tmp, table, delimiter=",", header=CSV_HEADER, comments="", fmt=["%.4f", "%.9f", "%.9f"])
+    os.replace(tmp, path)
     return path
 
 
@@ -297,7 +314,9 @@ def manifest_entry(trial: ExportedTrial, trial_id: str, csv_path: str) -> dict:
 def write_manifest(entries: list[dict], path: Path) -> Path:
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps({"trials": entries}, indent=2, sort_keys=True) + "\n")
+    tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")  # then renamed: a stop never leaves half a file
+    tmp.write_text(json.dumps({"trials": entries}, indent=2, sort_keys=True) + "\n")
+    os.replace(tmp, path)
     return path
 
 

@@ -6,7 +6,7 @@ from typing import Any, Mapping, Optional, Sequence
 
 import numpy as np
 
-__all__ = ["PAPER_HARDWARE", "refined_success", "summarize", "hardware_report"]
+__all__ = ["PAPER_HARDWARE", "refined_success", "passed", "disagreements", "summarize", "hardware_report"]
 
 PAPER_HARDWARE = {
     "grasp": {"successes": 50, "n": 50},
@@ -77,11 +77,26 @@ def refined_success(result: Mapping[str, Any]) -> bool:
     return bool(result["source"].get("success"))
 
 
+def passed(result: Mapping[str, Any]) -> bool:
+    """A trial passes only where the simulator's test on the executed file and the video both say success."""
+    return bool(result["sim"]["success"]) and bool(result["video"]["success"])
+
+
+def disagreements(results: Sequence[dict]) -> list[dict]:
+    """The trials whose simulator's test and video verdict differ: trial_id, sim and video (bools), the video's
+    reason and sim_coarse (the simulator's verdict at the engine timestep alone, before the finer re-check)."""
+    return [{"trial_id": r["trial_id"], "sim": bool(r["sim"]["success"]), "video": bool(r["video"]["success"]),
+             "video_reason": r["video"].get("reason"), "sim_coarse": r["sim"].get("success_coarse")}
+            for r in results if bool(r["sim"]["success"]) != bool(r["video"]["success"])]
+
+
 def summarize(results: Sequence[dict], settings: Sequence[str], skipped: Mapping[str, str]) -> dict:
     """Deterministic metrics of the stage from the per-trial results (wall times excluded).
 
-    ``flagged``: trials whose refined rollout succeeds (:func:`refined_success`) and whose executed file
-    fails; ``failed_in_refinement``: trials whose refined rollout fails already (not export failures).
+    ``passed``: trials that both the simulator's test and the video pass (:func:`passed`); ``disagreements``:
+    the trials where the two differ (:func:`disagreements`); ``flagged``: trials whose refined rollout
+    succeeds (:func:`refined_success`) and whose executed file fails; ``failed_in_refinement``: trials whose
+    refined rollout fails already (not export failures).
     """
     per = {}
     for setting in settings:
@@ -101,8 +116,11 @@ def summarize(results: Sequence[dict], settings: Sequence[str], skipped: Mapping
             "sim_successes_unlimited_rate": int(sum(r["sim_unlimited_rate"]["success"] for r in rs)),
             "sim_successes": int(sum(r["sim"]["success"] for r in rs)),
             "video_successes": int(sum(r["video"]["success"] for r in rs)),
+            "passed": int(sum(passed(r) for r in rs)),
+            "disagreements": disagreements(rs),
             "refined_kept_sim": int(sum(refined_success(r) and r["sim"]["success"] for r in rs)),
             "refined_kept_video": int(sum(refined_success(r) and r["video"]["success"] for r in rs)),
+            "refined_kept": int(sum(refined_success(r) and passed(r) for r in rs)),
             "flagged": [r["trial_id"] for r in rs if refined_success(r) and not r["sim"]["success"]],
             "failed_in_refinement": [r["trial_id"] for r in rs if not refined_success(r)],
             "obstacle_trials": int(sum(bool(r["obstacle"] and r["obstacle"].get("placed")) for r in rs)),
@@ -134,6 +152,7 @@ def summarize(results: Sequence[dict], settings: Sequence[str], skipped: Mapping
         "rescale_factor": _stats(all_factors),
         "sim_successes": int(sum(r["sim"]["success"] for r in results)),
         "video_successes": int(sum(r["video"]["success"] for r in results)),
+        "passed": int(sum(passed(r) for r in results)),
         "estimator_on_executions": _accuracy([r["truth"] for r in results]),
         "estimator_on_clips": _accuracy([r["clip"]["truth"] for r in results if "clip" in r]),
     }
@@ -178,7 +197,8 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
         "(tendon displacement rate limited to "
         f"{hw_summary['max_rate_mm_s']:g} mm/s, profiles stretched in time where needed), its overhead camera "
         "films the execution over a cutting-mat grid, and success, release speed and direction error are "
-        "measured from that video (`spirob-olr hardware evaluate`). No physical robot was run"
+        "measured from that video (`spirob-olr hardware evaluate`); a trial passes only where the simulator's "
+        "test on the executed file says success too. No physical robot was run"
         + (" for the twin columns; the real-run column evaluates the supplied videos." if real else ".")
         + " The paper's numbers are from its physical SpiRob.", "",
         f"Trials: the first {hw_summary['n_grasp']} {kept}refined grasp records and {hw_summary['n_throw']} per "
@@ -192,7 +212,8 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
               "| | success n/N |", "| --- | --- |"]
     g = S.get("grasp")
     if g:
-        lines += [f"| ours, twin video | {_nn(g['video_successes'], g['n'])} |",
+        lines += [f"| ours, passed: the simulator's test and the twin video succeed | {_nn(g['passed'], g['n'])} |",
+                  f"| ours, twin video | {_nn(g['video_successes'], g['n'])} |",
                   f"| ours, simulator's test on the executed file | {_nn(g['sim_successes'], g['n'])} |"]
     else:
         lines += ["| ours | not run (no grasp records) |"]
@@ -220,6 +241,7 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
             lines.append(f"| | | {_f(t['sim_mean_direction_error_deg'], '{:.1f}')} | "
                          f"{_f(t['sim_mean_release_speed_mps'], '{:.3f}')} | {_nn(t['sim_successes'], t['n'])} | "
                          f"ours, simulator on the executed file ({t['sim_releases']}/{t['n']} releases) |")
+            lines.append(f"| | | | | {_nn(t['passed'], t['n'])} | ours, passed: simulator and video both succeed |")
         else:
             lines.append(f"| {label} | {paper['direction_deg']:.0f} deg | n/a | n/a | n/a | ours: not run |")
         lines.append(f"| | | {paper['direction_error_deg']:.1f} | {paper['release_speed_mps']:.3f} | "
@@ -230,12 +252,13 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
     lines += ["## Refined successes the executed file keeps", "",
               "Of the trials whose p succeeds as the refinement simulated it, the share that still succeeds when "
               "the exported file is executed on the twin.", "",
-              "| setting | refined successes | kept: simulator's test on the file | kept: video |",
-              "| --- | --- | --- | --- |"]
+              "| setting | refined successes | kept: simulator's test on the file | kept: video | kept: both |",
+              "| --- | --- | --- | --- | --- |"]
     for setting, t in S.items():
         lines.append(f"| {setting} | {t['refined_successes']}/{t['n']} | "
                      f"{_nn(t['refined_kept_sim'], t['refined_successes'])} | "
-                     f"{_nn(t['refined_kept_video'], t['refined_successes'])} |")
+                     f"{_nn(t['refined_kept_video'], t['refined_successes'])} | "
+                     f"{_nn(t['refined_kept'], t['refined_successes'])} |")
     lines.append("")
 
     lines += ["## Export: 100 Hz, rate limit, temporal rescaling", "",
@@ -305,6 +328,23 @@ def hardware_report(metrics: Mapping[str, Any], results: Sequence[dict], hw_summ
               f"| verdict agrees with the simulator | {ea['verdict_agreement']['agree']}/"
               f"{ea['verdict_agreement']['n']} | {ca['verdict_agreement']['agree']}/{ca['verdict_agreement']['n']} |",
               ""]
+
+    # a trial counts as passed only where both verdicts say success; the ones that differ are listed
+    dis = [d for t in S.values() for d in t["disagreements"]]
+    lines += ["## Where the simulator's test and the video disagree", "",
+              f"A trial counts as passed only where the simulator's test on the executed file and the twin video "
+              f"both say success: {metrics['passed']}/{metrics['n_trials']} trials.", ""]
+    if dis:
+        lines += ["| trial | simulator's test | video | note |", "| --- | --- | --- | --- |"]
+        for d in dis:
+            why = (f"video: {d['video_reason']}" if not d["video"] else
+                   "simulator: passes at the engine timestep, fails the finer re-check" if d.get("sim_coarse")
+                   else "simulator: fails at the engine timestep already")
+            lines.append(f"| {d['trial_id']} | {'success' if d['sim'] else 'FAIL'} | "
+                         f"{'success' if d['video'] else 'fail'} | {why} |")
+    else:
+        lines += ["The two agree on every trial."]
+    lines.append("")
 
     lines += ["## Trials", "",
               f"Every execution and clip was filmed and evaluated; the videos of the first "

@@ -13,6 +13,7 @@ from __future__ import annotations
 
 import json
 import math
+import os
 from dataclasses import dataclass, field
 from pathlib import Path
 from typing import Optional
@@ -133,9 +134,17 @@ def _return_to_slack(driver: MotorDriver, clock: Clock, log: ExecutionLog, t_end
 
 
 def write_log(log: ExecutionLog, path: Path) -> Path:
+    """``log`` as JSON to ``path``; a video inside the log's folder is named relative to it, so the committed
+    log is the same on every machine and in every checkout."""
     path = Path(path)
     path.parent.mkdir(parents=True, exist_ok=True)
-    path.write_text(json.dumps(log.to_dict(), indent=1) + "\n")
+    data = log.to_dict()
+    video = Path(data["video_path"]).resolve() if data["video_path"] else None
+    if video is not None and video.is_relative_to(path.parent.resolve()):
+        data["video_path"] = video.relative_to(path.parent.resolve()).as_posix()
+    tmp = path.with_name(f"{path.name}.tmp{os.getpid()}")  # then renamed: a stop never leaves half a file
+    tmp.write_text(json.dumps(data, indent=1) + "\n")
+    os.replace(tmp, path)
     return path
 
 

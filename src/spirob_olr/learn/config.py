@@ -32,6 +32,9 @@ class WarmStartConfig:
     hidden_sizes: widths of the hidden layers (a list is accepted, stored as a tuple).
     activation: one of ``ACTIVATIONS``.
     learning_rate, weight_decay: AdamW; the rate decays along a cosine over max_epochs.
+    early_stopping_patience: stop once the validation loss has not improved for this many epochs and keep
+        the weights of the best validation epoch (Lightning's EarlyStopping and ModelCheckpoint); 0 trains
+        all max_epochs and keeps the last weights. Ignored without validation pairs.
     batch_size: minibatch size (capped at the training-set size).
     val_fraction: share of the pairs held out for validation, in (0, 1).
     seed: seeds the train/val split, the initialization and the shuffling.
@@ -51,6 +54,7 @@ class WarmStartConfig:
     learning_rate: float = 3e-3
     weight_decay: float = 1e-4
     max_epochs: int = 400
+    early_stopping_patience: int = 50
     batch_size: int = 32
     val_fraction: float = 0.15
     seed: int = 0
@@ -80,7 +84,8 @@ class WarmStartConfig:
             raise ValueError(f"model.learning_rate must be a finite number > 0, got {self.learning_rate!r}")
         if not (_is_real(self.weight_decay) and self.weight_decay >= 0):
             raise ValueError(f"model.weight_decay must be a finite number >= 0, got {self.weight_decay!r}")
-        for name, lo, hi in (("max_epochs", 1, math.inf), ("batch_size", 1, math.inf), ("seed", 0, _MAX_SEED)):
+        for name, lo, hi in (("max_epochs", 1, math.inf), ("early_stopping_patience", 0, math.inf),
+                             ("batch_size", 1, math.inf), ("seed", 0, _MAX_SEED)):
             if not _is_int(getattr(self, name), lo, hi):
                 raise ValueError(f"model.{name} must be an integer in [{lo}, {hi}], got {getattr(self, name)!r}")
             object.__setattr__(self, name, int(getattr(self, name)))

@@ -5,6 +5,7 @@ from __future__ import annotations
 import math
 import os
 import sys
+import tempfile
 import time
 import warnings
 from dataclasses import asdict, dataclass, field
@@ -13,6 +14,7 @@ from pathlib import Path
 import lightning as L
 import numpy as np
 import torch
+from lightning.pytorch.callbacks import EarlyStopping, ModelCheckpoint
 from lightning.pytorch.loggers import MLFlowLogger
 
 from ..actuation import PARAM_LAYOUT, ParamBounds
@@ -109,13 +111,16 @@ def train_warmstart(xi, p, bounds: ParamBounds, config: WarmStartConfig, work_di
 
     Returned (and, with a tracking URI, logged) metrics, losses and MAEs in unit-box units:
     train_loss, val_loss, val_mae, val_mae_<name> for every PARAM_LAYOUT name (computed with the
-    final weights; the val ones are NaN when M = 1 leaves no validation pair), n_train, n_val,
-    train_time_s. Per-epoch train_loss/val_loss curves are logged too, and returned in
-    ``TrainResult.history`` (see :class:`TrainResult`).
+    kept weights; the val ones are NaN when M = 1 leaves no validation pair), n_train, n_val,
+    train_time_s, epochs_run and best_epoch (the 1-based epoch whose weights are kept: the lowest
+    validation loss with ``config.early_stopping_patience`` > 0, else the last). Per-epoch
+    train_loss/val_loss curves are logged too, and returned in ``TrainResult.history`` (see
+    :class:`TrainResult`).
 
     MLflow: with ``mlflow_run_id`` the metrics go into that existing run, which stays open;
     otherwise a new run is made in ``mlflow_experiment`` (default 'warmstart') with the config
-    as params. ``work_dir`` is Lightning's default_root_dir (checkpointing is off).
+    as params. ``work_dir`` is Lightning's default_root_dir; the best epoch's checkpoint lives in a
+    temporary folder under it and is removed once read back.
     """
     data = WarmStartDataModule(xi, p, bounds, config.val_fraction, config.batch_size, config.seed,
                                mirror=config.mirror_augment)
@@ -139,23 +144,39 @@ def train_warmstart(xi, p, bounds: ParamBounds, config: WarmStartConfig, work_di
         model = WarmStartModel(config, data.normalization)
         model.set_output_bias(data.z[data.train_idx].mean(axis=0))
         history = _EpochHistory()
-        trainer = L.Trainer(
-            max_epochs=config.max_epochs, deterministic=True, accelerator="cpu", devices=1,
-            enable_progress_bar=sys.stderr.isatty() and not os.environ.get("CI"), enable_model_summary=False,
-            log_every_n_steps=1, default_root_dir=str(work_dir), enable_checkpointing=False, logger=logger or False,
-            num_sanity_val_steps=0, limit_val_batches=None if len(data.val_idx) else 0, callbacks=[history])
-        with warnings.catch_warnings():
-            warnings.filterwarnings("ignore", message=".*does not have many workers.*")  # in-memory tensors
-            start = time.perf_counter()
-            trainer.fit(model, datamodule=data)
-            train_time_s = time.perf_counter() - start
+        early_stop = config.early_stopping_patience > 0 and len(data.val_idx) > 0
+        Path(work_dir).mkdir(parents=True, exist_ok=True)
+        with tempfile.TemporaryDirectory(dir=work_dir, prefix="checkpoints-") as checkpoint_dir:
+            best = ModelCheckpoint(dirpath=checkpoint_dir, monitor="val_loss", mode="min", save_top_k=1,
+                                   save_weights_only=True) if early_stop else None
+            callbacks = [history, *((EarlyStopping(monitor="val_loss", mode="min",
+                                                   patience=config.early_stopping_patience), best)
+                                    if early_stop else ())]
+            trainer = L.Trainer(
+                max_epochs=config.max_epochs, deterministic=True, accelerator="cpu", devices=1,
+                enable_progress_bar=sys.stderr.isatty() and not os.environ.get("CI"), enable_model_summary=False,
+                log_every_n_steps=1, default_root_dir=str(work_dir), enable_checkpointing=early_stop,
+                logger=logger or False, num_sanity_val_steps=0, limit_val_batches=None if len(data.val_idx) else 0,
+                callbacks=callbacks)
+            with warnings.catch_warnings():
+                warnings.filterwarnings("ignore", message=".*does not have many workers.*")  # in-memory tensors
+                start = time.perf_counter()
+                trainer.fit(model, datamodule=data)
+                train_time_s = time.perf_counter() - start
+            epochs_run = trainer.current_epoch
+            best_epoch = epochs_run
+            if best is not None and best.best_model_path:
+                checkpoint = torch.load(best.best_model_path, map_location="cpu", weights_only=True)
+                model.load_state_dict(checkpoint["state_dict"])
+                best_epoch = int(checkpoint["epoch"]) + 1
     finally:
         torch.set_num_threads(threads)
     model.eval()
     tr, va = data.train_idx, data.val_idx
     metrics = {"train_loss": unit_box_errors(model, data.xi[tr], data.z[tr], "train")["train_loss"],
                **unit_box_errors(model, data.xi[va], data.z[va], "val"),
-               "n_train": len(tr), "n_val": len(va), "train_time_s": train_time_s}
+               "n_train": len(tr), "n_val": len(va), "train_time_s": train_time_s,
+               "epochs_run": int(epochs_run), "best_epoch": int(best_epoch)}
     if logger is not None:
         logger.log_metrics(metrics, step=trainer.global_step)
         logger.flush()

@@ -10,7 +10,7 @@ from ..errors import ConfigError
 from ..learn.config import START_KINDS, WarmStartConfig
 from ..schema import validate_config
 from ..strict import from_mapping
-from .comparisons import ABLATIONS, BASELINES
+from .comparisons import ABLATIONS, BASELINES, PAPER_METHOD
 from .settings import setting_of
 
 __all__ = ["check_config", "KNOWN_OPTIMIZERS"]
@@ -39,8 +39,10 @@ def check_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
             if block[key] < 1:
                 raise ConfigError(f"profile.{task}.{key} must be a positive number of rollouts, got {block[key]}")
     for method in profile["baselines"]["methods"]:
-        if method not in BASELINES:
-            raise ConfigError(f"profile.baselines.methods: unknown baseline {method!r}; known: {list(BASELINES)}")
+        if method not in BASELINES or method == PAPER_METHOD:
+            known = [m for m in BASELINES if m != PAPER_METHOD]
+            raise ConfigError(f"profile.baselines.methods: unknown baseline {method!r}; known: {known} "
+                              f"({PAPER_METHOD!r}, the paper's method, runs on every test condition: refine_nn)")
     for name in profile["baselines"]["settings"]:
         if name not in profile["settings"]:
             raise ConfigError(f"profile.baselines.settings: {name!r} is not run by this profile "

@@ -1,10 +1,11 @@
 """Baseline refiners and ablations (paper Tables II and III) on the first test conditions of a setting.
 
-Every baseline gets what CMA-ES + NN gets in ``refine_eval``: the same test
-conditions, the same start (the NN prediction), budget, initial scale and
-paired optimizer seeds, so only the refiner differs. ``mlp_cmaes`` is the
-paper's CMA-ES + NN itself (CMA-ES from the MLP's p_hat), the row to compare
-with when ``refine_eval`` starts elsewhere (``model.start``). Two starts
+Every baseline gets what CMA-ES + NN gets: the same test conditions, the same
+start (the NN prediction), budget, initial scale and paired optimizer seeds, so
+only the refiner differs. ``mlp_cmaes`` (:data:`PAPER_METHOD`) is the paper's
+CMA-ES + NN itself (CMA-ES from the MLP's p_hat); the ``refine_nn`` stage runs
+it on every test condition of every setting, a headline row beside
+``refine_eval``'s default start (``model.start``). Two starts
 beyond the paper: ``nearest_cmaes`` (the nearest training condition's expert
 p, then CMA-ES) and ``ws_cmaes`` (WS-CMA-ES warm-started from the expert
 solutions).
@@ -12,9 +13,10 @@ solutions).
 Ablations (grasp): ``no_wrap`` (w_wrap = 0) and ``no_gap`` (w_gap = 0)
 refine the ablated cost from the warm start ``profile.ablations.cost_start``
 (the paper's: the MLP) and are judged by the same success test; ``no_nn`` starts CMA-ES from a seeded
-uniform point of the search box; ``mlp_start``, ``nearest_start`` and
-``nearest_mirror_start`` start it from that warm start of the trained model
-directory (``pipeline.warmstart``), whatever ``model.start`` is.
+uniform point of the search box; ``nearest_start`` and ``nearest_mirror_start``
+start it from that warm start of the trained model directory
+(``pipeline.warmstart``), whatever ``model.start`` is. The MLP-start row of
+Table III is ``refine_nn``'s.
 """
 
 from __future__ import annotations
@@ -32,14 +34,16 @@ from .refine import refine_conditions, refine_seed
 if TYPE_CHECKING:  # the model needs torch; validating a config (pipeline.checks) imports this module
     from .warmstart import WarmStart
 
-__all__ = ["BASELINES", "ABLATIONS", "START_ABLATIONS", "run_baseline", "run_ablation", "random_starts"]
+__all__ = ["BASELINES", "PAPER_METHOD", "ABLATIONS", "START_ABLATIONS", "run_baseline", "run_ablation",
+           "random_starts"]
 
-BASELINES = ("de", "spsa", "turbo", "nelder_mead", "ws_cmaes", "nearest_cmaes", "mlp_cmaes")
-ABLATIONS = {"no_wrap": {"w_wrap": 0.0}, "no_gap": {"w_gap": 0.0}, "no_nn": {}, "mlp_start": {},
+PAPER_METHOD = "mlp_cmaes"
+"""The paper's CMA-ES + NN: the ``refine_nn`` stage, on every test condition (not a ``profile.baselines`` entry)."""
+BASELINES = ("de", "spsa", "turbo", "nelder_mead", "ws_cmaes", "nearest_cmaes", PAPER_METHOD)
+ABLATIONS = {"no_wrap": {"w_wrap": 0.0}, "no_gap": {"w_gap": 0.0}, "no_nn": {},
              "nearest_start": {}, "nearest_mirror_start": {}}
 """Ablation name -> objective weight overrides."""
-START_ABLATIONS = {"no_nn": "random", "mlp_start": "mlp", "nearest_start": "nearest",
-                   "nearest_mirror_start": "nearest_mirror"}
+START_ABLATIONS = {"no_nn": "random", "nearest_start": "nearest", "nearest_mirror_start": "nearest_mirror"}
 """Ablations that change the start only: name -> the start kind (``random``, or a WarmStart kind)."""
 
 
@@ -60,7 +64,7 @@ def run_baseline(cfg: Mapping[str, Any], spec: ProblemSpec, setting: str, method
     if method == "nearest_cmaes":
         starts = nearest_expert(xi_train, p_train, np.stack([c.xi for c in conditions]))
         refiner = "cmaes"
-    elif method == "mlp_cmaes":
+    elif method == PAPER_METHOD:
         refiner = "cmaes"
     elif method == "ws_cmaes":  # source solutions: the experts of this setting (same tau, direction, v_min)
         same = np.all(np.isclose(xi_train[:, 2:], conditions[0].xi[2:]), axis=1)
@@ -69,7 +73,7 @@ def run_baseline(cfg: Mapping[str, Any], spec: ProblemSpec, setting: str, method
         options = {"source_x": p_train[same].tolist(),
                    "source_costs": [float(r["best_cost"]) for r, s in zip(experts, same) if s]}
     return refine_conditions(cfg, spec, conditions, starts, out_dir, setting, on_record=on_record, method=refiner,
-                             method_options=options)
+                             method_options=options, label=method)
 
 
 def random_starts(cfg: Mapping[str, Any], spec: ProblemSpec, setting: str,

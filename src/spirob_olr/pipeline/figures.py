@@ -39,7 +39,8 @@ def anytime_rows(records_by_method: Mapping[str, Sequence[Mapping]]) -> list[dic
 def report_figures(cfg: Mapping[str, Any], spec: ProblemSpec, records: Mapping[str, Mapping[str, Sequence[Mapping]]],
                    train: Mapping[str, Sequence[TaskCondition]], reach: ReachMap,
                    history: Mapping[str, Sequence[float]], out_dir: Path,
-                   anytime: Mapping[str, Mapping[str, Sequence[Mapping]]]) -> dict[str, Path]:
+                   anytime: Mapping[str, Mapping[str, Sequence[Mapping]]],
+                   best_epoch: int | None = None) -> dict[str, Path]:
     """Write the report's figures into ``out_dir``; returns {figure name: path}.
 
     spec: the run's problem config (the replays' scene, cost and success tests); cfg: the settings and
@@ -48,7 +49,7 @@ def report_figures(cfg: Mapping[str, Any], spec: ProblemSpec, records: Mapping[s
     gives the workspace maps and sequences); train: setting -> training
     conditions; history: the warm-start TrainResult.history; anytime:
     setting -> method -> the records of the anytime curves (every method on
-    the same conditions).
+    the same conditions); best_epoch: the warm start's kept epoch (marked on its training curves).
     """
     out_dir = Path(out_dir)
     scene = spec.scene
@@ -71,6 +72,7 @@ def report_figures(cfg: Mapping[str, Any], spec: ProblemSpec, records: Mapping[s
     paths["sequences"] = save_figure(plot_execution_sequences(replays), out_dir / "sequences.png")
     paths["commands"] = save_figure(plot_command_profiles(replays), out_dir / "commands.png")
     if history.get("train_loss"):
-        paths["training"] = save_figure(plot_training_curves(history), out_dir / "training.png")
+        paths["training"] = save_figure(plot_training_curves(history, best_epoch=best_epoch),
+                                        out_dir / "training.png")
     paths["anytime"] = save_figure(plot_anytime({s: dict(m) for s, m in anytime.items()}), out_dir / "anytime.png")
     return paths

@@ -7,7 +7,9 @@ JSON-friendly record.
 
 from __future__ import annotations
 
+import functools
 import hashlib
+import platform
 import time
 from typing import Any, Mapping, Optional, Sequence
 
@@ -19,7 +21,21 @@ from ..config import ProblemSpec
 from ..optim.registry import refine, refiner_spec
 from ..sim.cache import cached_engine
 
-__all__ = ["refine_job", "condition_seed", "identity_seed"]
+__all__ = ["refine_job", "condition_seed", "identity_seed", "machine_name"]
+
+
+@functools.lru_cache(maxsize=1)
+def machine_name() -> str:
+    """The CPU model of this machine, as the OS reports it: a record names where it was computed, since another
+    CPU's floating-point round-off can send a long search elsewhere (``benchmarks/reproducibility.py``)."""
+    try:
+        with open("/proc/cpuinfo") as f:
+            for line in f:
+                if line.startswith("model name"):
+                    return line.split(":", 1)[1].strip()
+    except OSError:
+        pass
+    return platform.processor() or platform.machine() or "unknown"
 
 
 def condition_seed(base_seed: int, set_index: int, index: int) -> int:
@@ -100,4 +116,5 @@ def refine_job(spec: ProblemSpec, condition: dict, budget: int, seed: int, stop_
         "budget": int(budget),
         "method": method,
         "seed": int(seed),
+        "machine": machine_name(),
     }

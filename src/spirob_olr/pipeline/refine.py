@@ -23,7 +23,7 @@ def refine_conditions(cfg: Mapping[str, Any], spec: ProblemSpec, conditions: Seq
                       starts: np.ndarray, out_dir: Path, setting: str, stop_on_success: bool = True,
                       cost_overrides: Optional[Mapping[str, Any]] = None,
                       on_record: Optional[Callable[[dict], None]] = None, method: str = "cmaes",
-                      method_options: Optional[Mapping[str, Any]] = None) -> list[dict]:
+                      method_options: Optional[Mapping[str, Any]] = None, label: Optional[str] = None) -> list[dict]:
     """Refine every condition of ``setting`` from its start ``starts[i]`` ((n, 24) raw p, the warm start; or n
     arrays (k_i, 24) of start candidates, best first, which CMA-ES rolls out as its first batch).
 
@@ -37,7 +37,8 @@ def refine_conditions(cfg: Mapping[str, Any], spec: ProblemSpec, conditions: Seq
     optimizer seeds are those of the CMA-ES run of the same setting, so
     methods are compared on paired seeds; a seed comes from the condition's
     identity (:func:`~spirob_olr.pipeline.jobs.identity_seed`), so refining
-    one condition alone, a subset or the set in pieces gives the same records.
+    one condition alone, a subset or the set in pieces gives the same records. ``label`` names the run in
+    progress lines (default: ``method``).
     """
     budget = task_profile(cfg, setting)["refine_budget"]
     items = [(c.condition_id, {"spec": spec, "condition": c.to_dict(), "budget": budget,
@@ -49,7 +50,7 @@ def refine_conditions(cfg: Mapping[str, Any], spec: ProblemSpec, conditions: Seq
              for i, c in enumerate(conditions)]
     return run_conditions(refine_job, items, out_dir, cfg["parallel"],
                           job_options={"nthread": int(cfg["parallel"]["nthread"])}, on_record=on_record,
-                          desc=f"{method} {setting}")
+                          desc=f"{label or method} {setting}")
 
 
 def refine_seed(cfg: Mapping[str, Any], setting: str, condition_id: str) -> int:

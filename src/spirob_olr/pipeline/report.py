@@ -2,12 +2,13 @@
 
 from __future__ import annotations
 
-import math
 from typing import Any, Mapping, Optional
+
+from scipy.stats import binomtest
 
 from ..actuation import PARAM_LAYOUT
 
-__all__ = ["PAPER", "PAPER_TABLE_II", "START_LABELS", "TRIALS", "grasp_report", "throw_report"]
+__all__ = ["PAPER", "PAPER_TABLE_II", "START_LABELS", "TRIALS", "grasp_report", "throw_report", "spread_section"]
 
 GROUPS = tuple(PARAM_LAYOUT)
 
@@ -73,13 +74,12 @@ def _pct(value: Optional[float]) -> str:
     return "n/a" if value is None else f"{100 * value:.1f} %"
 
 
-def wilson_interval(k: int, n: int, z: float = 1.96) -> tuple[float, float]:
-    """Wilson score interval (95 % for z = 1.96) of a success rate k / n; (0, 1) for n = 0."""
+def wilson_interval(k: int, n: int, confidence: float = 0.95) -> tuple[float, float]:
+    """Wilson score interval of a success rate k / n (scipy's ``binomtest``); (0, 1) for n = 0."""
     if n <= 0:
         return 0.0, 1.0
-    p = k / n
-    centre, half = p + z * z / (2 * n), z * math.sqrt(p * (1 - p) / n + z * z / (4 * n * n))
-    return max(0.0, (centre - half) / (1 + z * z / n)), min(1.0, (centre + half) / (1 + z * z / n))
+    ci = binomtest(int(k), int(n)).proportion_ci(confidence_level=confidence, method="wilson")
+    return float(ci.low), float(ci.high)
 
 
 def _rate(k: int, n: int) -> str:
@@ -88,21 +88,29 @@ def _rate(k: int, n: int) -> str:
     return f"{k}/{n} ({_pct(k / n if n else None)}; 95 % CI {100 * lo:.0f}-{100 * hi:.0f} %)"
 
 
-def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[str, Any],
-                 warmstart: Mapping[str, Any], refine: Mapping[str, Any], timing: Mapping[str, Any],
-                 budgets: Mapping[str, int], verify_divisor: int, start: str, start_candidates: int,
-                 timestep_s: float) -> str:
-    """The whole-body grasping report (Table I, Table II(a) CMA-ES row, rollouts to success).
+NN_LABEL = "CMA-ES + NN (the paper's method: from the MLP's prediction)"
 
-    conditions: metrics/conditions.json; experts, refine: the grasp setting's
-    metrics; timing: {"refine": ..., "warmstart": ...} wall-clock figures;
+
+def _grasp_row(label: str, refine: Mapping[str, Any], timing: Mapping[str, Any], train_time) -> str:
+    return (f"| {label} | {_rate(refine['successes'], refine['n'])} | {_num(train_time, '{:.1f} s')} "
+            f"| {_num(timing.get('median_wall_time_s'), '{:.2f} s')} "
+            f"| {_num(refine['median_evals_to_success'])} (90th pct {_num(refine['p90_evals_to_success'])}) |")
+
+
+def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[str, Any],
+                 warmstart: Mapping[str, Any], refine: Mapping[str, Any], refine_nn: Mapping[str, Any],
+                 timing: Mapping[str, Any], budgets: Mapping[str, int], verify_divisor: int, start: str,
+                 start_candidates: int, timestep_s: float) -> str:
+    """The whole-body grasping report (Table I, Table II(a): CMA-ES from our start and the paper's NN start).
+
+    conditions: metrics/conditions.json; experts, refine, refine_nn: the grasp setting's
+    metrics (refine_eval's and refine_nn's); timing: {"refine": ..., "refine_nn": ..., "warmstart": ...}
+    wall-clock figures;
     budgets: {"expert": ..., "refine": ...} rollouts per condition;
     verify_divisor: success.verify_timestep_divisor; timestep_s: sim.timestep_s (s).
     """
-    n, wins = refine["n"], refine["successes"]
-    rate, paper_rate = refine["success_rate"], PAPER["grasp_success_rate"]
-    med = refine["median_evals_to_success"]
-    infer = timing.get("refine", {}).get("median_wall_time_s")
+    n, paper_rate = refine["n"], PAPER["grasp_success_rate"]
+    med = refine_nn["median_evals_to_success"]
     train_time = timing.get("warmstart", {}).get("train_time_s")
     lines = [
         "# Whole-body grasping: optimize, learn, refine",
@@ -119,18 +127,25 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         f"| {PAPER['grasp_train']} positions | {PAPER['grasp_test']} new positions |",
         "",
         f"Positions are sampled in the paper's workspace box where our robot can hold its body "
-        f"({100 * conditions['reach_fraction_of_workspace']:.0f} % of the box, see README: Task conditions).",
+        f"({100 * conditions['reach_fraction_of_workspace']:.0f} % of the box; docs/decisions.md: "
+        "conditions only where the robot reaches).",
         "",
-        f"## Table II(a): CMA-ES from {start_label(start, start_candidates)}, whole-body grasping "
-        "(paper: CMA-ES + NN)",
+        "## Table II(a): CMA-ES + NN (the paper's method) and CMA-ES from our default start, whole-body grasping",
+        "",
+        f"Both on all {n} test conditions, same budget and seeds; only the start differs.",
         "",
         "| | success | training time | inference time per condition | median rollouts to success |",
         "| --- | --- | --- | --- | --- |",
-        f"| ours | {_rate(wins, n)} | {_num(train_time, '{:.1f} s')} | {_num(infer, '{:.2f} s')} "
-        f"| {_num(med)} (90th pct {_num(refine['p90_evals_to_success'])}) |",
-        f"| paper | {PAPER['grasp_successes']}/{PAPER['grasp_test']} ({_pct(paper_rate)}) "
+        _grasp_row(f"ours: {NN_LABEL}", refine_nn, timing.get("refine_nn", {}), train_time),
+        _grasp_row(f"ours: CMA-ES from {start_label(start, start_candidates)}, `model.start`", refine,
+                   timing.get("refine", {}), train_time),
+        f"| paper: CMA-ES + NN | {PAPER['grasp_successes']}/{PAPER['grasp_test']} ({_pct(paper_rate)}) "
         f"| {PAPER['grasp_train_time_s']} s | {PAPER['grasp_inference_time_s']} s | {PAPER['median_rollouts_nn']} |",
         "",
+        f"- The paper's NN start executed directly: {refine_nn['nn_direct_successes']}/{refine_nn['n']} "
+        f"({_pct(refine_nn['nn_direct_success_rate'])}). The MLP keeps its best validation epoch "
+        f"({_num(warmstart.get('best_epoch'))} of {_num(warmstart.get('epochs_run'))} run, early stopping: "
+        "`model.early_stopping_patience`).",
         f"- The start ({start_label(start, start_candidates)}, `model.start`) executed directly, without "
         f"refinement: {_direct_text(refine, start_candidates)} "
         f"({_pct(refine['nn_direct_success_rate'])}); mean (best) cost {refine['nn_direct_mean_cost']:.3f} "
@@ -140,8 +155,7 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         f"{_num(warmstart.get('n_pairs_by_task', {}).get('grasp'))} grasp pairs train the warm start "
         "(`model.successes_only`).",
         f"- Refinement budget: {budgets['refine']} rollouts per test condition (the start counts as the "
-        "first); stop at the first success. The paper's MLP start is a row of Table II in "
-        "reports/comparisons.md.",
+        "first); stop at the first success.",
         f"- Warm-start validation error (unit-box MAE over all 24 parameters, one model for every setting): "
         f"{_num(warmstart.get('val_mae'), '{:.3f}')}. " + _joint_text(warmstart, "grasp"),
         "- Times are wall-clock on the machine that ran the pipeline (the paper's hardware is not stated).",
@@ -155,7 +169,7 @@ def grasp_report(profile: str, conditions: Mapping[str, Any], experts: Mapping[s
         "",
         "## Where and why our numbers differ from the paper",
         "",
-        _difference_text(rate, paper_rate, med, profile, n),
+        _difference_text(refine_nn["success_rate"], paper_rate, med, profile, n),
         "",
         "Modelling choices the paper does not specify, so our numbers are not expected to match exactly: "
         "robot dimensions and stiffness (a 0.46 m, 24-unit design from the public SpiRob design tool), "
@@ -212,14 +226,14 @@ _ANGLE_TEXT = (
 
 def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], conditions: Mapping[str, Any],
                  experts: Mapping[str, Mapping[str, Any]], warmstart: Mapping[str, Any],
-                 refine: Mapping[str, Mapping[str, Any]], timing: Mapping[str, Any],
-                 budgets: Mapping[str, int], verify_divisor: int, speed_hinge: bool, speed_margin: float,
-                 direction_angle: bool, start: str, start_candidates: int) -> str:
-    """The pick-and-throw report: Table II(b)-(d) CMA-ES rows per throw setting.
+                 refine: Mapping[str, Mapping[str, Any]], refine_nn: Mapping[str, Mapping[str, Any]],
+                 timing: Mapping[str, Any], budgets: Mapping[str, int], verify_divisor: int, speed_hinge: bool,
+                 speed_margin: float, direction_angle: bool, start: str, start_candidates: int) -> str:
+    """The pick-and-throw report: Table II(b)-(d), CMA-ES from the paper's NN start and from ours, per setting.
 
     settings: name -> {"direction_deg", "v_min_mps"} of the throw settings run;
-    experts, refine: name -> that setting's metrics; timing: {"refine": name ->
-    timing, "warmstart": ...}; budgets: {"expert": ..., "refine": ...};
+    experts, refine, refine_nn: name -> that setting's metrics (refine_eval's, refine_nn's); timing:
+    {"refine": name -> timing, "refine_nn": name -> timing, "warmstart": ...}; budgets: {"expert": ..., "refine": ...};
     verify_divisor: success.verify_timestep_divisor; speed_hinge, speed_margin, direction_angle:
     the objective's settings of the same names.
     """
@@ -240,30 +254,34 @@ def throw_report(profile: str, settings: Mapping[str, Mapping[str, Any]], condit
     for name in settings:
         c = conditions["settings"][name]
         lines.append(f"| {_setting_label(name, settings[name])} | {c['train']} | {c['test']} | 10 | 100 |")
-    lines += ["", f"## Table II(b)-(d): CMA-ES from {start_label(start, start_candidates)}, pick-and-throw "
-              "(paper: CMA-ES + NN)", "",
+    ours = f"CMA-ES from {start_label(start, start_candidates)}, `model.start`"
+    lines += ["", "## Table II(b)-(d): CMA-ES + NN (the paper's method) and CMA-ES from our default start, "
+              "pick-and-throw", "",
+              "Both on every test condition, same budget and seeds; only the start differs.", "",
               "| trial | | success | mean direction error | mean release speed | training time "
               "| inference time per condition | median rollouts to success |",
               "| --- | --- | --- | --- | --- | --- | --- | --- |"]
     for name, spec in settings.items():
-        r, t = refine[name], timing.get("refine", {}).get(name, {})
         paper = PAPER_TABLE_II.get(name, {}).get("cmaes")
         label = _setting_label(name, spec)
-        lines.append(
-            f"| {label} | ours | {_rate(r['successes'], r['n'])} "
-            f"| {_num(r.get('mean_direction_error_deg'), '{:.1f} deg')} "
-            f"| {_num(r.get('mean_release_speed_mps'), '{:.2f} m/s')} "
-            f"(median {_num(r.get('median_release_speed_mps'), '{:.2f}')}; v_min {spec['v_min_mps']}; "
-            f"median hold fraction {_num(r.get('median_hold_fraction'), '{:.2f}')}) "
-            f"| {_num(train_time, '{:.1f} s')} | {_num(t.get('median_wall_time_s'), '{:.2f} s')} "
-            f"| {_num(r['median_evals_to_success'])} |")
+        for method, r, t in ((f"ours: {NN_LABEL}", refine_nn[name], timing.get("refine_nn", {}).get(name, {})),
+                             (f"ours: {ours}", refine[name], timing.get("refine", {}).get(name, {}))):
+            lines.append(
+                f"| {label} | {method} | {_rate(r['successes'], r['n'])} "
+                f"| {_num(r.get('mean_direction_error_deg'), '{:.1f} deg')} "
+                f"| {_num(r.get('mean_release_speed_mps'), '{:.2f} m/s')} "
+                f"(median {_num(r.get('median_release_speed_mps'), '{:.2f}')}; v_min {spec['v_min_mps']}; "
+                f"median hold fraction {_num(r.get('median_hold_fraction'), '{:.2f}')}) "
+                f"| {_num(train_time, '{:.1f} s')} | {_num(t.get('median_wall_time_s'), '{:.2f} s')} "
+                f"| {_num(r['median_evals_to_success'])} |")
         if paper:
-            lines.append(f"| {label} | paper | {paper[0]}/{paper[1]} ({_pct(paper[0] / paper[1])}) "
+            lines.append(f"| {label} | paper: CMA-ES + NN | {paper[0]}/{paper[1]} ({_pct(paper[0] / paper[1])}) "
                          f"| {paper[2]} deg | n/a | {paper[3]} s | {paper[4]} s | n/a |")
     lines += ["", "Notes:", ""]
     for name in settings:
         r, e = refine[name], experts[name]
-        lines.append(f"- {name}: the start executed directly {_direct_text(r, start_candidates)}; "
+        lines.append(f"- {name}: the NN start executed directly {refine_nn[name]['nn_direct_successes']}/"
+                     f"{refine_nn[name]['n']}; our start {_direct_text(r, start_candidates)}; "
                      f"{r.get('n_released', 0)}/{r['n']} kept solutions release the object; experts "
                      f"{e['successes']}/{e['n']} kept solutions succeed.")
     lines += [
@@ -415,3 +433,43 @@ def comparisons_report(profile: str, table2: Mapping[str, Mapping[str, Mapping[s
                               f"The `{profile}` profile compares on a handful of conditions per setting: a "
                               "difference of one or two successes is within noise.")]
     return "\n".join(lines) + "\n"
+
+
+def _moved(before, after, fmt: str = "{:.0f}") -> str:
+    if before is None or after is None:
+        return "n/a"
+    old, new = fmt.format(before), fmt.format(after)
+    return old if old == new else f"{old} -> {new}"
+
+
+def spread_section(reproducibility: Optional[Mapping[str, Any]], settings: list[str]) -> str:
+    """How far the headline figures of ``settings`` move on another CPU: the latest
+    ``benchmarks/reproducibility.py`` report (its JSON), or a note that none was measured.
+
+    The searches branch on floating-point round-off, so the same code, config and seed can end elsewhere on
+    another machine; the benchmark re-runs a sample of committed records and replaces them in the set.
+    """
+    lines = ["", "## How much these numbers move on another CPU", ""]
+    if not reproducibility:
+        return "\n".join(lines + ["Not measured: run `python benchmarks/reproducibility.py`.", ""])
+    machine = reproducibility.get("machine", {})
+    lines += [
+        f"`benchmarks/reproducibility.py` (reports/benchmarks/reproducibility.md, run "
+        f"{reproducibility['run_at_utc']} UTC) re-ran a seeded sample of the records of commit "
+        f"{reproducibility['records_commit']} on {machine.get('cpu_model', 'another CPU')} "
+        f"({machine.get('widest_simd', '?')}); the records' own machine: "
+        f"{reproducibility.get('records_machine') or 'not recorded'}. Each figure is the set's as committed -> "
+        "with the re-runs in place of the sampled records (one value: unchanged). The records above may be newer "
+        "than that sample: the spread measures how far round-off moves the method, not these exact records.",
+        "", "| setting | records re-run | bit-identical | verdicts flipped | successes | mean direction error |",
+        "| --- | --- | --- | --- | --- | --- |"]
+    for row in reproducibility.get("rows", []):
+        if row["setting"] not in settings:
+            continue
+        refine = reproducibility["settings"][row["setting"]]["refine"]
+        before, after = refine["set_committed"], refine["set_with_reruns"]
+        direction = _moved(before.get("mean_direction_error_deg"), after.get("mean_direction_error_deg"),
+                           "{:.2f} deg")
+        lines.append(f"| {row['setting']} | {row['sampled']} | {row['bit-identical']} | {row['flips']} "
+                     f"| {_moved(before['successes'], after['successes'])} | {direction} |")
+    return "\n".join(lines + [""])

@@ -21,8 +21,13 @@ from ..verdict import judge_kept
 from ..viz import plot_rollout
 from .parallel import write_json_atomic
 
-__all__ = ["SolveResult", "solve_with", "write_solution", "commands_at_rate", "SWEEP_FIELDS", "sweep_rows",
-           "write_sweep_summary"]
+__all__ = ["SolveResult", "solve_with", "write_solution", "commands_at_rate", "write_commands_csv",
+           "COMMANDS_CSV_HEADER", "SWEEP_FIELDS", "sweep_rows", "write_sweep_summary"]
+
+COMMANDS_CSV_HEADER = "t_s,u_L_setpoint,u_R_setpoint"
+"""Columns of commands_100hz.csv: the setpoints u(t_k; p) in [0, 1] (fraction of robot.stroke_mm) sent to the
+motors at t_k = k / 100 Hz. The motors (``actuation.motor``) hold each and move toward it at their rate limit,
+so the executed cable positions lag them; ``spirob-olr simulate --commands`` replays the file through them."""
 
 
 @dataclass
@@ -52,8 +57,18 @@ def commands_at_rate(problem: Problem, params: np.ndarray, rate_hz: float = 100.
     return times, tendon_commands(params[None], times, problem.horizon_s, problem.phase_width)[0]
 
 
+def write_commands_csv(problem: Problem, params: np.ndarray, path: Path) -> Path:
+    """The 100 Hz setpoints of ``params`` (24,) over the horizon as CSV (:data:`COMMANDS_CSV_HEADER`)."""
+    times, u = commands_at_rate(problem, params)
+    np.savetxt(path, np.column_stack([times, u]), delimiter=",", header=COMMANDS_CSV_HEADER, comments="",
+               fmt="%.6f")
+    return Path(path)
+
+
 def write_solution(problem: Problem, result: SolveResult, out: Path) -> dict:
-    """Write solution.json (p, outcome, metrics), commands_100hz.csv and solve.png into ``out``.
+    """Write solution.json (p, outcome, metrics), commands_100hz.csv (:func:`write_commands_csv`) and solve.png
+    into ``out``. ``cost`` is the cost of the saved p, ``best_cost`` the lowest the search saw (lower than
+    ``cost`` when the first success is kept).
 
     ``success`` is the verified verdict of the kept p (:func:`~spirob_olr.verdict.judge_kept`: it must also
     pass at the verification timestep); ``success_at_timestep`` the test at the engine's timestep alone.
@@ -84,9 +99,7 @@ def write_solution(problem: Problem, result: SolveResult, out: Path) -> dict:
         "diverged": bool(ev.diverged[0]),
     }
     write_json_atomic(out / "solution.json", summary)  # NaN -> null
-    times, u = commands_at_rate(problem, p)
-    np.savetxt(out / "commands_100hz.csv", np.column_stack([times, u]), delimiter=",",
-               header="t_s,u_L,u_R", comments="", fmt="%.6f")
+    write_commands_csv(problem, p, out / "commands_100hz.csv")
     c = problem.condition
     label = "grasp" if not c.is_throw else f"throw {c.direction_deg:.0f} deg, v_min {c.v_min_mps} m/s"
     fig = plot_rollout(traj, 0, problem.engine.scene.object.radius_m,
@@ -97,10 +110,10 @@ def write_solution(problem: Problem, result: SolveResult, out: Path) -> dict:
     return summary
 
 
-SWEEP_FIELDS = ("job", "overrides", "condition_id", "success", "evaluations", "best_cost", "dir")
+SWEEP_FIELDS = ("job", "overrides", "condition_id", "success", "evaluations", "cost", "best_cost", "dir")
 """Columns of a solve sweep's summary: job number, its overrides (space-separated), the verified verdict,
-rollouts spent, best cost, and the job's output directory (null verdict and figures: the job wrote no
-solution.json, e.g. it failed)."""
+rollouts spent, the saved p's cost, the lowest cost seen, and the job's output directory (null verdict and
+figures: the job wrote no solution.json, e.g. it failed)."""
 
 
 def sweep_rows(sweep_dir: Path, since: float = 0.0) -> list[dict]:
@@ -118,7 +131,7 @@ def sweep_rows(sweep_dir: Path, since: float = 0.0) -> list[dict]:
         summary = json.loads(solution.read_text()) if solution.exists() else {}
         rows.append({"job": int(OmegaConf.load(hydra_dir / "hydra.yaml").hydra.job.num),
                      "overrides": " ".join(OmegaConf.load(hydra_dir / "overrides.yaml")),
-                     **{k: summary.get(k) for k in ("condition_id", "success", "evaluations", "best_cost")},
+                     **{k: summary.get(k) for k in ("condition_id", "success", "evaluations", "cost", "best_cost")},
                      "dir": str(job_dir)})
     return sorted(rows, key=lambda row: row["job"])
 

@@ -17,12 +17,14 @@ A signal arriving during a write to the tracking store is raised when the write 
 (:func:`~spirob_olr.tracking.raise_after_write`): a write cut in half kept the SQLite store locked.
 
 Records are written atomically (``parallel.write_json_atomic``), so a stop never leaves a
-half-written one.
+half-written one; a stop signal inside a :func:`deferred_stop` block (a stage swapping its finished output
+folder in for the old one) is raised when the block ends.
 """
 
 from __future__ import annotations
 
 import atexit
+import contextlib
 import ctypes
 import os
 import signal
@@ -35,7 +37,7 @@ import psutil
 from ..tracking import raise_after_write
 
 __all__ = ["StopRequested", "die_with_parent", "launcher", "terminate_descendants", "arm_clean_stop",
-           "STOP_SIGNALS"]
+           "deferred_stop", "STOP_SIGNALS"]
 
 PR_SET_PDEATHSIG = 1  # <linux/prctl.h>
 STOP_SIGNALS = (signal.SIGTERM, signal.SIGINT)
@@ -118,10 +120,27 @@ def terminate_descendants(timeout_s: float = 3.0) -> int:
 
 
 _stopping = False
+_deferring = 0  # depth of nested deferred_stop blocks (main thread)
+_deferred: StopRequested | None = None
+
+
+@contextlib.contextmanager
+def deferred_stop():
+    """A block a stop signal must not cut in half (a few renames that swap a finished output in for the old
+    one): SIGTERM / SIGINT arriving inside it raise :class:`StopRequested` when the outermost block ends."""
+    global _deferring, _deferred
+    _deferring += 1
+    try:
+        yield
+    finally:
+        _deferring -= 1
+    if not _deferring and _deferred is not None:
+        exc, _deferred = _deferred, None
+        raise exc
 
 
 def _on_stop_signal(signum: int, frame) -> None:
-    global _stopping
+    global _stopping, _deferred
     if _stopping:  # a second signal while cleaning up: let the cleanup finish
         return
     _stopping = True
@@ -129,6 +148,9 @@ def _on_stop_signal(signum: int, frame) -> None:
     # workers first: joblib would otherwise wait for the conditions they are running (a whole condition, on a
     # loaded machine tens of seconds); their records are written atomically, so a kill loses only unfinished work
     terminate_descendants(timeout_s=1.0)
+    if _deferring:
+        _deferred = StopRequested(signum)
+        return
     if not raise_after_write(StopRequested(signum)):  # a tracking-store write in progress ends first
         raise StopRequested(signum)
 

@@ -133,12 +133,14 @@ def _history_series(history: Mapping[str, Sequence[float]]) -> tuple[np.ndarray,
     return epochs, series
 
 
-def plot_training_curves(history: Mapping[str, Sequence[float]], title: str = "warm-start training"):
+def plot_training_curves(history: Mapping[str, Sequence[float]], title: str = "warm-start training",
+                         best_epoch: int | None = None):
     """Train and validation loss (unit-box MSE) per epoch.
 
     history: plain dict of lists, as TrainResult.history: ``train_loss``
     (required), optional ``val_loss`` (same length) and ``epoch`` (default
-    1..E). Log y axis when every value is positive.
+    1..E). Log y axis when every value is positive. best_epoch: the epoch
+    whose weights were kept (early stopping), marked by a vertical line.
     """
     epochs, series = _history_series(history)
     fig, ax = plt.subplots(figsize=(5.6, 3.6))
@@ -146,6 +148,8 @@ def plot_training_curves(history: Mapping[str, Sequence[float]], title: str = "w
     for key, values in series.items():
         label, color = styles[key]
         ax.plot(epochs, values, color=color, lw=1.5, label=f"{label} (final {values[-1]:.3g})", gid=key)
+    if best_epoch is not None:
+        ax.axvline(best_epoch, color="0.4", ls="--", lw=1, label=f"kept: epoch {best_epoch}", gid="best_epoch")
     values = np.concatenate(list(series.values()))
     if np.all(np.isfinite(values) & (values > 0)):
         ax.set_yscale("log")
