@@ -46,7 +46,6 @@ from spirob_olr.pipeline.experts import generate_experts, summarize
 from spirob_olr.pipeline.parallel import read_record, source_fingerprint
 from spirob_olr.pipeline.refine import refine_conditions, refine_summary
 
-MACHINE_KEYS = ("machine", "cpu", "cpu_model", "host", "hostname", "platform", "node")  # none in today's records
 # the headline figures compared, per kind of record (keys of refine_summary / experts.summarize)
 HEADLINES = {"refine": ("successes", "median_evals_to_success", "mean_direction_error_deg",
                         "median_direction_error_deg"),
@@ -199,8 +198,8 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
 
     flips = [r for r in compared if r["committed_success"] != r["rerun_success"]]
     differ = [r for r in compared if not r["identical"]]
-    stamped = {k: sorted({str(r[k]) for _, _, rs, _ in plan for r in rs if k in r}) for k in MACHINE_KEYS}
-    stamped = {k: v for k, v in stamped.items() if v}
+    # records name the CPU that computed them (`machine`, since 2026-12-24); older ones do not
+    stamped = ", ".join(sorted({str(r["machine"]) for _, _, rs, _ in plan for r in rs if "machine" in r}))
     results_commit = _git("log", "-1", "--format=%h", "--", opts["results"], opts["experts_dir"])
     results_dirty = bool(_git("status", "--porcelain", "--", opts["results"], opts["experts_dir"]))
     n = len(compared)
@@ -215,9 +214,7 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
         "",
         f"- this machine: {machine['cpu_model']}, {machine['logical_cpus']} logical CPUs, widest SIMD "
         f"{machine['widest_simd']}; Python {machine['python']}, numpy {machine['numpy']}, MuJoCo {machine['mujoco']}",
-        "- the machine that wrote the records: " + (
-            "; ".join(f"{k} {', '.join(v)}" for k, v in stamped.items()) if stamped
-            else "not recorded (the records carry no machine field)"),
+        "- the machine that wrote the records: " + (stamped or "not recorded (the records carry no machine field)"),
         f"- same inputs (fingerprint): {sum(r['same_inputs'] for r in compared)}/{n}; bit-identical (p, best cost, "
         f"evaluations): {len(compared) - len(differ)}/{n}; same start cost: "
         f"{sum(r['same_start_cost'] for r in compared)}/{n}; verdicts that flip: {len(flips)}/{n}"

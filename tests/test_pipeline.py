@@ -98,6 +98,8 @@ def test_bad_values_fail_before_work_with_the_key_named(override, key):
 
 # the committed quick-profile outputs: a copy that runs another profile starts without them
 PIPELINE_OUTPUTS = ("data/", "results/", "models/", "metrics/", "plots/", "reports/")
+# ... but the benchmarks' reports are inputs of the pipeline (the report stage shows the reproducibility spread)
+PIPELINE_INPUTS = ("reports/benchmarks/",)
 
 
 def _copy_repo(dst: Path) -> None:
@@ -106,7 +108,7 @@ def _copy_repo(dst: Path) -> None:
     files = subprocess.run(["git", "ls-files", "-co", "--exclude-standard"], cwd=ROOT, check=True,
                            capture_output=True, text=True).stdout.split()
     for rel in files:
-        if (ROOT / rel).is_file() and not rel.startswith(PIPELINE_OUTPUTS):
+        if (ROOT / rel).is_file() and (rel.startswith(PIPELINE_INPUTS) or not rel.startswith(PIPELINE_OUTPUTS)):
             (dst / rel).parent.mkdir(parents=True, exist_ok=True)
             shutil.copy2(ROOT / rel, dst / rel)
     for cmd in (["git", "init", "-q"], ["git", "add", "-A"],
