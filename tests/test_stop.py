@@ -278,8 +278,8 @@ def test_a_stop_signal_during_a_tracking_store_write_is_raised_when_the_write_en
         "from spirob_olr import tracking\n"
         "from spirob_olr.pipeline.stopping import arm_clean_stop\n"
         "arm_clean_stop(with_parent=False)\n"
-        "with tracking._store_write():\n"
-        "    with tracking._store_write():\n"
+        "with tracking.uninterrupted():\n"
+        "    with tracking.uninterrupted():\n"
         "        os.kill(os.getpid(), signal.SIGTERM)\n"
         "    print('inner write finished', flush=True)\n"
         "print('after the writes', flush=True)\n")

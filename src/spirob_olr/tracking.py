@@ -32,7 +32,7 @@ from mlflow.utils.validation import MAX_ENTITY_KEY_LENGTH, MAX_PARAM_VAL_LENGTH 
 
 __all__ = ["tracking_uri", "disable_telemetry", "ensure_experiment", "configure", "flatten_params", "start_stage_run",
            "nested_run", "git_commit", "log_outputs", "CONDITION_METRICS", "condition_params", "numeric_metrics",
-           "log_run", "StageSnapshot", "rebuild_store", "REBUILD_KEY"]
+           "log_run", "StageSnapshot", "rebuild_store", "REBUILD_KEY", "uninterrupted", "raise_after_write"]
 
 TRUNCATION_MARK = "...[truncated]"
 
@@ -115,15 +115,16 @@ def flatten_params(params: Mapping) -> dict[str, str]:
     return flat
 
 
-_writing = 0  # depth of nested _store_write blocks (main thread)
+_writing = 0  # depth of nested uninterrupted blocks (main thread)
 _raise_after_write: BaseException | None = None
 
 
 @contextlib.contextmanager
-def _store_write():
-    """A write to the tracking store, which a stop signal must not cut in half: a write abandoned mid-way left
-    the SQLite store locked, and the stage's own KILLED update then waited out the lock (30 s and more). An
-    exception handed to :func:`raise_after_write` inside the block is raised when the outermost block ends."""
+def uninterrupted():
+    """A block a stop signal must not cut in half: a write to the tracking store (one abandoned mid-way left the
+    SQLite store locked, and the stage's own KILLED update then waited out the lock, 30 s and more), or the
+    renames that swap a finished output in (``pipeline.stopping.deferred_stop``). An exception handed to
+    :func:`raise_after_write` inside the block is raised when the outermost block ends."""
     global _writing, _raise_after_write
     _writing += 1
     try:
@@ -147,7 +148,7 @@ def raise_after_write(exc: BaseException) -> bool:
 
 def _end_runs_down_to(run_id: str, status: str) -> None:
     """End the active runs (nested ones first) up to and including ``run_id`` with ``status``."""
-    with _store_write():
+    with uninterrupted():
         while (active := mlflow.active_run()) is not None:
             mlflow.end_run(status)
             if active.info.run_id == run_id:
@@ -178,10 +179,10 @@ def start_stage_run(stage_name: str, params: Mapping, tags: Mapping[str, object]
     see ``pipeline/stopping.py``); FAILED if it raises anything else. Call :func:`configure` first.
     """
     all_tags = {"stage": stage_name, **{str(k): str(v) for k, v in (tags or {}).items()}}
-    with _store_write():
+    with uninterrupted():
         run = mlflow.start_run(run_name=stage_name, tags=all_tags)
     with _ended_by_outcome(run):
-        with _store_write():
+        with uninterrupted():
             mlflow.log_params(flatten_params(params))
         yield run
 
@@ -194,9 +195,9 @@ def nested_run(name: str, params: Mapping | None = None, tags: Mapping[str, obje
     when the block ends (a signal inside ``mlflow.log_dict``'s read of the run had left the store locked, and the
     run then ended FAILED on "database is locked" instead of KILLED)."""
     tags = {str(k): str(v) for k, v in (tags or {}).items()}
-    with _store_write():
+    with uninterrupted():
         run = mlflow.start_run(run_name=name, nested=True, tags=tags)
-    with _ended_by_outcome(run), _store_write():
+    with _ended_by_outcome(run), uninterrupted():
         if params:
             mlflow.log_params(flatten_params(params))
         yield run
@@ -220,12 +221,12 @@ def log_outputs(metrics: Mapping | None = None, artifacts: Iterable[str | Path] 
     """Log into the active run: ``metrics`` (nested keys joined with '.', values float) and each
     path of ``artifacts`` (a file, or a directory logged as a folder of its own name) under ``artifact_path``."""
     if metrics:
-        with _store_write():
+        with uninterrupted():
             mlflow.log_metrics({k: float(v) for k, v in _flatten(metrics, "")}, step=step)
     for path in map(Path, artifacts):
         if not (path.is_dir() or path.is_file()):
             raise FileNotFoundError(f"artifact {path} does not exist")
-        with _store_write():  # logging an artifact reads the run from the store first
+        with uninterrupted():  # logging an artifact reads the run from the store first
             if path.is_dir():
                 mlflow.log_artifacts(str(path), artifact_path=f"{artifact_path}/{path.name}" if artifact_path
                                      else path.name)

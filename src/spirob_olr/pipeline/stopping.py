@@ -24,7 +24,6 @@ folder in for the old one) is raised when the block ends.
 from __future__ import annotations
 
 import atexit
-import contextlib
 import ctypes
 import os
 import signal
@@ -34,7 +33,7 @@ import time
 
 import psutil
 
-from ..tracking import raise_after_write
+from ..tracking import raise_after_write, uninterrupted
 
 __all__ = ["StopRequested", "die_with_parent", "launcher", "terminate_descendants", "arm_clean_stop",
            "deferred_stop", "STOP_SIGNALS"]
@@ -120,27 +119,15 @@ def terminate_descendants(timeout_s: float = 3.0) -> int:
 
 
 _stopping = False
-_deferring = 0  # depth of nested deferred_stop blocks (main thread)
-_deferred: StopRequested | None = None
 
-
-@contextlib.contextmanager
-def deferred_stop():
-    """A block a stop signal must not cut in half (a few renames that swap a finished output in for the old
-    one): SIGTERM / SIGINT arriving inside it raise :class:`StopRequested` when the outermost block ends."""
-    global _deferring, _deferred
-    _deferring += 1
-    try:
-        yield
-    finally:
-        _deferring -= 1
-    if not _deferring and _deferred is not None:
-        exc, _deferred = _deferred, None
-        raise exc
+deferred_stop = uninterrupted
+"""A block a stop signal must not cut in half (a few renames that swap a finished output in for the old one):
+SIGTERM / SIGINT arriving inside it raise :class:`StopRequested` when the outermost block ends, as during a
+tracking-store write."""
 
 
 def _on_stop_signal(signum: int, frame) -> None:
-    global _stopping, _deferred
+    global _stopping
     if _stopping:  # a second signal while cleaning up: let the cleanup finish
         return
     _stopping = True
@@ -148,10 +135,7 @@ def _on_stop_signal(signum: int, frame) -> None:
     # workers first: joblib would otherwise wait for the conditions they are running (a whole condition, on a
     # loaded machine tens of seconds); their records are written atomically, so a kill loses only unfinished work
     terminate_descendants(timeout_s=1.0)
-    if _deferring:
-        _deferred = StopRequested(signum)
-        return
-    if not raise_after_write(StopRequested(signum)):  # a tracking-store write in progress ends first
+    if not raise_after_write(StopRequested(signum)):  # a store write or an output swap in progress ends first
         raise StopRequested(signum)
 
 
