@@ -88,6 +88,8 @@ def test_dask_local_cluster_gives_the_same_records_as_loky(cfg, tmp_path):
     ("workspace.z_range_m=[2.0,3.0]", "workspace"),
     ("robot.length_m=-0.1", "robot.length_m"),
     ("optimizer.popsize=many", "optimizer.popsize"),
+    ("profile.baselines.methods=[de,mlp_cmaes]", "refine_nn"),  # the paper's method is its own stage
+    ("model.early_stopping_patience=-1", "model.early_stopping_patience"),
 ])
 def test_bad_values_fail_before_work_with_the_key_named(override, key):
     # a wrong type fails at composition already (the schema in the ConfigStore), the rest at check_config
