@@ -271,14 +271,15 @@ def test_a_run_in_pieces_stop_commit_clone_resume(tmp_path):
 
 def test_a_stop_signal_during_a_tracking_store_write_is_raised_when_the_write_ends(tmp_path):
     """A write cut in half kept the SQLite store locked and the stage's KILLED update waited 30 s on it: a
-    signal inside a store write stops the process only after the write, still with status 143."""
+    signal inside a store write, or inside a stage's output swap (deferred_stop, the same block), stops the
+    process only after the block, still with status 143."""
     script = tmp_path / "write.py"
     script.write_text(
         "import os, signal\n"
         "from spirob_olr import tracking\n"
-        "from spirob_olr.pipeline.stopping import arm_clean_stop\n"
+        "from spirob_olr.pipeline.stopping import arm_clean_stop, deferred_stop\n"
         "arm_clean_stop(with_parent=False)\n"
-        "with tracking.uninterrupted():\n"
+        "with deferred_stop():  # a stage's output swap, around a store write\n"
         "    with tracking.uninterrupted():\n"
         "        os.kill(os.getpid(), signal.SIGTERM)\n"
         "    print('inner write finished', flush=True)\n"
@@ -287,19 +288,3 @@ def test_a_stop_signal_during_a_tracking_store_write_is_raised_when_the_write_en
     assert run.returncode == 128 + signal.SIGTERM, run.stderr[-2000:]
     assert "stopping: SIGTERM received" in run.stderr
     assert "inner write finished" in run.stdout and "after the writes" not in run.stdout
-
-
-def test_a_stop_signal_inside_deferred_stop_is_raised_when_the_block_ends(tmp_path):
-    """The swap of a finished output folder for the old one (stages/common.py atomic_folder) is never cut in half."""
-    script = tmp_path / "swap.py"
-    script.write_text(
-        "import os, signal\n"
-        "from spirob_olr.pipeline.stopping import arm_clean_stop, deferred_stop\n"
-        "arm_clean_stop(with_parent=False)\n"
-        "with deferred_stop():\n"
-        "    os.kill(os.getpid(), signal.SIGTERM)\n"
-        "    print('block finished', flush=True)\n"
-        "print('after the block', flush=True)\n")
-    run = subprocess.run([sys.executable, str(script)], env=_env(), capture_output=True, text=True, timeout=120)
-    assert run.returncode == 128 + signal.SIGTERM, run.stderr[-2000:]
-    assert "block finished" in run.stdout and "after the block" not in run.stdout
