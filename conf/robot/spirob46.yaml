@@ -1,5 +1,7 @@
 # Two-cable SpiRob from the public design tool's defaults (a ~ 4.95 mm,
-# b ~ 0.17): 0.46 m long, 84 mm base, 10 mm tip, 30 deg units -> 24 units.
+# b ~ 0.17): 0.46 m long, 84 mm base, 10 mm tip, 30 deg units -> 24 units,
+# with the joints, servos and cable guides of the measured SpiRob
+# (../shared/REFERENCE.md section 4; conf/robot/measured_spirob.yaml is that robot).
 defaults:
   - /schema/robot@_here_  # the keys and types (spirob_olr.schema)
   - _self_
@@ -12,14 +14,18 @@ thickness_m: 0.015
 density_kg_m3: 1200.0
 hole_fraction_base: 0.9
 hole_fraction_tip: 0.5
-stroke_mm: 320.0                 # cable pull-in at u = 1; half of it is slack at u = 0
-tendon_kp_n_per_m: 2500.0
-tendon_kv_ns_per_m: 20.0
-tendon_max_force_n: 60.0
-stiffness_base_nm_per_rad: 0.5   # identified real SpiRob joints: 0.23-0.51 N m/rad
-stiffness_exponent: 3.0          # k_i ~ width_i^3
-damping_ratio: 1.0               # c_i = 2 zeta sqrt(k_i I_i); the real SpiRob's ~0.13 is not converged at 2 ms (docs/decisions.md, 2026-12-16)
-armature_tip_kgm2: 3.0e-5
-armature_exponent: 1.0
-joint_limit_fraction: 1.0        # joint range +- delta_theta
+clamped_units: 0
+stroke_mm: 320.0                  # cable pull-in at u = 1; half of it is slack at u = 0 (our choice)
+# servo (docs/decisions.md, "Tendon servos"): stall force = the measured SpiRob's peak tendon force (about
+# 110 N in its two-tendon recording, a lower bound on what its servos pull); no-load speed = the paper's
+# 80 mm/s (actuation.motor.rate_limit_mm_s); back-EMF damping c = 110 N / 0.08 m/s
+tendon_max_force_n: 110.0
+servo_position_gain_n_per_m: 1.1e5  # the drive saturates 1 mm from its setpoint (a stiff position loop)
+servo_reflected_mass_kg: 1.0        # rotor inertia reflected to the cable: an estimate, no datasheet value
+# joints: static stiffness of the measured SpiRob (least-squares fit of its static load test, joints 1/8/11/13,
+# at their arc-length fraction of the free body; benchmarks/measured_spirob.py), interpolated along the body
+stiffness_profile_s: [0.0, 0.672, 0.857, 0.956]
+stiffness_profile_nm_per_rad: [0.404, 0.232, 0.285, 0.285]
+damping_ratio: 0.13               # the measured SpiRob's ring-downs: 0.13 +- 0.01 at every joint
+joint_limit_fraction: 1.0         # joint range +- delta_theta: the units' faces meet
 n_body_samples: 20

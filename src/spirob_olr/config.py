@@ -28,9 +28,11 @@ __all__ = ["from_mapping", "scene_from_cfg", "weights_from_cfg", "bounds_from_cf
 
 
 def scene_from_cfg(cfg: Mapping[str, Any]) -> SceneSpec:
-    """SceneSpec from the ``robot``, ``object``, ``sim`` and optional ``obstacle`` sections."""
+    """SceneSpec from the ``robot``, ``object``, ``sim``, ``actuation.motor`` and optional ``obstacle`` sections."""
     obstacle = cfg.get("obstacle")  # optional, not a conf/ key: a scene with a fixed extra cylinder
+    speed = cfg["actuation"]["motor"]["rate_limit_mm_s"]
     return SceneSpec(
+        no_load_speed_mm_s=None if speed is None else float(speed),
         design=from_mapping(SpiralDesign, cfg["robot"], "robot"),
         object=from_mapping(ObjectSpec, cfg["object"], "object"),
         sim=from_mapping(SimOptions, cfg["sim"], "sim"),

@@ -45,15 +45,14 @@ class RobotSchema:
     density_kg_m3: float = MISSING
     hole_fraction_base: float = MISSING
     hole_fraction_tip: float = MISSING
+    clamped_units: int = MISSING
     stroke_mm: float = MISSING
-    tendon_kp_n_per_m: float = MISSING
-    tendon_kv_ns_per_m: float = MISSING
     tendon_max_force_n: float = MISSING
-    stiffness_base_nm_per_rad: float = MISSING
-    stiffness_exponent: float = MISSING
+    servo_position_gain_n_per_m: float = MISSING
+    servo_reflected_mass_kg: float = MISSING
+    stiffness_profile_s: List[float] = MISSING
+    stiffness_profile_nm_per_rad: List[float] = MISSING
     damping_ratio: float = MISSING
-    armature_tip_kgm2: float = MISSING
-    armature_exponent: float = MISSING
     joint_limit_fraction: float = MISSING
     n_body_samples: int = MISSING
 

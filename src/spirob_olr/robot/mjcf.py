@@ -10,13 +10,23 @@ Frames and conventions (the paper's x-z task plane, robot base at the origin):
 * The left tendon runs on the -x side, the right on the +x side; hinge axes
   are ``(0, -1, 0)`` so a positive joint angle bends toward the left (a
   counter-clockwise turn in the x-z plane drawn with x right and z up).
-* Tendons are displacement-controlled: the drive reels cable to the target
-  length ``L_rest + slack - u * stroke``; the actuator force is clamped to
-  ``[-F_max, 0]`` so a cable pulls and never pushes, and goes slack whenever
-  its path is shorter than the reeled-out length. ``slack`` is the cable
-  slack at u = 0 in the straight pose (half the stroke by default), so
-  ``u_L = 1, u_R = 0`` curls fully left while the right cable pays out, and
-  equal commands above 1/2 co-contract (stiffen) a straight body.
+* Each cable runs through a channel along every unit: guide points at both
+  faces of each unit, at the hole offset, inset by ``h tan(limit / 2)`` so
+  only the gap between two units is free and it shrinks as they close
+  (``UnitGeometry.channel_inset``).
+* Each cable ends on its servo's spool, a slide joint below the mount (after
+  the robot's bodies, so the robot joints keep their qpos indices). The
+  cable is an inextensible tendon of fixed length (a one-sided limit: it
+  pulls, it goes slack, it never pushes). The servo is a position servo on
+  the spool: drive ``clamp(kp (u * stroke - q), -F_stall, F_stall)``
+  (voltage saturation) plus back-EMF ``-c qdot`` with
+  ``c = F_stall / v_no_load``, the sum clamped to ``F_stall`` (the current
+  limit). The spool, and with it a taut cable, can never reel in faster
+  than the no-load speed, the motor's force never exceeds its limit, and a
+  stalled servo holds instead of storing displacement. The cable length gives
+  ``slack`` at u = 0 in the straight pose (``sim.slack_fraction`` of the
+  stroke): ``u_L = 1, u_R = 0`` curls fully left while the right cable pays
+  out, and equal commands above 1/2 co-contract a straight body.
 """
 
 from __future__ import annotations
@@ -28,9 +38,11 @@ import numpy as np
 
 from .design import DesignError, SpiralDesign, UnitGeometry
 
-__all__ = ["ObjectSpec", "ObstacleSpec", "SceneSpec", "SimOptions", "build_scene", "body_sample_layout"]
+__all__ = ["ObjectSpec", "ObstacleSpec", "SceneSpec", "SimOptions", "build_scene", "body_sample_layout",
+           "SPOOL_GAP_M", "cable_rest_length"]
 
 OBSTACLE_PARKED_X_M = 5.0  # where the obstacle waits, far outside every workspace, when unused
+SPOOL_GAP_M = 0.01  # cable between the spool (at q = 0) and the mount's guide point
 
 
 @dataclass(frozen=True)
@@ -74,16 +86,11 @@ class ObstacleSpec:
 @dataclass(frozen=True)
 class SimOptions:
     """Physics options. timestep_s: integration step; slack_fraction: cable
-    slack at u = 0 as a fraction of the stroke; contact_timeconst_s and
-    limit_timeconst_s: time constants of the soft contact and joint-limit
-    constraints (MuJoCo solref, damping ratio 1); the rest are MuJoCo option
-    names (see MuJoCo's XML reference).
-
-    The 2 ms default here is the fast step the unit tests use. The project's
-    config (``conf/sim/default.yaml``, what the pipeline, the CLI and the
-    benchmarks run) sets 1 ms: at 2 ms a throw's release is not converged
-    and the search learns to exploit its errors (README, "Solving one
-    condition")."""
+    slack at u = 0 as a fraction of the stroke; contact_timeconst_s: time
+    constant of the soft contact (MuJoCo solref, damping ratio 1);
+    limit_timeconst_s: time constant of the joint limits (the units' faces
+    meeting) and of the cables' inextensibility (the same form); the rest are MuJoCo option names (see
+    MuJoCo's XML reference). The project's values are ``conf/sim/default.yaml``."""
 
     timestep_s: float = 0.002
     integrator: str = "implicitfast"
@@ -113,6 +120,12 @@ class SceneSpec:
     object: ObjectSpec = field(default_factory=ObjectSpec)
     sim: SimOptions = field(default_factory=SimOptions)
     obstacle: Optional[ObstacleSpec] = None
+    no_load_speed_mm_s: Optional[float] = 80.0
+    """The servos' no-load cable speed (``actuation.motor.rate_limit_mm_s``); None: no back-EMF (an ideal drive)."""
+
+    def __post_init__(self) -> None:
+        if self.no_load_speed_mm_s is not None and not self.no_load_speed_mm_s > 0:
+            raise DesignError(f"actuation.motor.rate_limit_mm_s must be > 0 or null, got {self.no_load_speed_mm_s!r}")
 
 
 def body_sample_layout(units: UnitGeometry, n_samples: int) -> list[tuple[int, float]]:
@@ -149,16 +162,26 @@ def _unit_mesh(i: int, units: UnitGeometry, thickness: float) -> str:
     return f'    <mesh name="unit{i}" vertex="{_vec(*verts)}"/>'
 
 
-def _tendon_rest_length(units: UnitGeometry, side: float) -> float:
-    """Straight-pose length (m) of the cable path base anchor -> mid-unit sites."""
-    z = units.joint_z + 0.5 * units.length
-    x = side * units.hole_offset
-    pts = np.column_stack([np.concatenate([[side * units.hole_offset[0]], x]), np.concatenate([[-0.01], z])])
-    return float(np.sum(np.linalg.norm(np.diff(pts, axis=0), axis=1)))
+def _channel_points(units: UnitGeometry, side: float) -> list[tuple[str, int, tuple[float, float]]]:
+    """The cable's guide points: (body, unit index or -1 for the mount, (x, z) in that body's frame)."""
+    h, e = units.face_hole_offset, units.channel_inset
+    pts = [("base", -1, (side * h[0], -e[0]))]
+    for i in range(units.n):
+        distal_inset = e[i + 1] if i + 1 < units.n else 0.0
+        pts.append((f"unit{i}", i, (side * h[i], e[i])))
+        pts.append((f"unit{i}", i, (side * h[i + 1], units.length[i] - distal_inset)))
+    return pts
+
+
+def cable_rest_length(units: UnitGeometry, side: float) -> float:
+    """Straight-pose path length (m) from the spool at q = 0 through every guide point (side -1 left, +1 right)."""
+    pts = _channel_points(units, side)
+    xz = np.array([(x, z + (units.joint_z[i] if i >= 0 else 0.0)) for _, i, (x, z) in pts])
+    return SPOOL_GAP_M + float(np.sum(np.linalg.norm(np.diff(xz, axis=0), axis=1)))
 
 
 def build_scene(spec: SceneSpec) -> str:
-    """Return the MJCF XML of the robot, the object and the optional obstacle."""
+    """Return the MJCF XML of the robot, its two servos, the object and the optional obstacle."""
     d, obj, sim = spec.design, spec.object, spec.sim
     units = d.units()
     n = units.n
@@ -166,7 +189,21 @@ def build_scene(spec: SceneSpec) -> str:
     slack = sim.slack_fraction * stroke
     samples = body_sample_layout(units, d.n_body_samples)
     friction_loss = obj.table_friction * obj.mass_kg * 9.81
+    fmax = d.tendon_max_force_n
+    back_emf = 0.0 if spec.no_load_speed_mm_s is None else fmax / (spec.no_load_speed_mm_s / 1000.0)
+    points = {side: _channel_points(units, sign) for side, sign in (("left", -1.0), ("right", 1.0))}
 
+    def sites(unit: int, indent: str) -> list[str]:
+        out = []
+        for side, pts in points.items():
+            k = 0
+            for _, i, (x, z) in pts:
+                if i == unit:
+                    out.append(f'{indent}<site name="{side}{unit}_{k}" pos="{_vec(x, 0, z)}"/>')
+                    k += 1
+        return out
+
+    base_width = units.width_proximal[0]
     lines = [
         '<mujoco model="spirob">',
         '  <compiler angle="radian" autolimits="true"/>',
@@ -193,11 +230,10 @@ def build_scene(spec: SceneSpec) -> str:
         f'    <geom name="table" type="plane" size="0.5 0.5 0.01" pos="0 {_f(-d.thickness_m / 2)} 0.17" '
         'zaxis="0 1 0" material="grid" contype="0" conaffinity="0"/>',
         '    <body name="base" pos="0 0 0">',
-        f'      <geom name="mount" type="box" size="{_vec(d.base_width_m / 2, d.thickness_m / 2, 0.01)}" '
+        f'      <geom name="mount" type="box" size="{_vec(base_width / 2, d.thickness_m / 2, 0.01)}" '
         'pos="0 0 -0.012" contype="0" conaffinity="0" rgba="0.3 0.3 0.3 1"/>',
-        f'      <site name="anchor_left" pos="{_vec(-units.hole_offset[0], 0, -0.01)}"/>',
-        f'      <site name="anchor_right" pos="{_vec(units.hole_offset[0], 0, -0.01)}"/>',
     ]
+    lines += sites(-1, "      ")
     indent = "      "
     for i in range(n):
         z_pos = 0.0 if i == 0 else units.length[i - 1]
@@ -205,12 +241,10 @@ def build_scene(spec: SceneSpec) -> str:
         lines += [
             f'{indent}<body name="unit{i}" pos="0 0 {_f(z_pos)}">',
             f'{indent}  <joint name="joint{i}" type="hinge" axis="0 -1 0" range="{_vec(-lim, lim)}" '
-            f'stiffness="{_f(units.stiffness[i])}" damping="{_f(units.damping[i])}" '
-            f'armature="{_f(units.armature[i])}"/>',
+            f'stiffness="{_f(units.stiffness[i])}" damping="{_f(units.damping[i])}"/>',
             f'{indent}  <geom name="unit{i}" type="mesh" mesh="unit{i}" mass="{_f(units.mass[i])}"/>',
-            f'{indent}  <site name="left{i}" pos="{_vec(-units.hole_offset[i], 0, units.length[i] / 2)}"/>',
-            f'{indent}  <site name="right{i}" pos="{_vec(units.hole_offset[i], 0, units.length[i] / 2)}"/>',
         ]
+        lines += sites(i, indent + "  ")
         for j, (unit, local_z) in enumerate(samples):
             if unit == i:
                 lines.append(f'{indent}  <site name="sample{j}" pos="0 0 {_f(local_z)}" rgba="0 0 0 0"/>')
@@ -221,6 +255,17 @@ def build_scene(spec: SceneSpec) -> str:
         indent = indent[:-2]
         lines.append(f"{indent}</body>")
     lines.append("    </body>")
+    for side, pts in points.items():
+        x, z = pts[0][2]
+        # the spool: q metres of cable reeled in moves its site q further from the mount
+        lines += [
+            f'    <body name="spool_{side}" pos="{_vec(x, 0, z - SPOOL_GAP_M)}">',
+            f'      <joint name="spool_{side}" type="slide" axis="0 0 -1" limited="false" '
+            f'actuatorfrcrange="{_vec(-fmax, fmax)}"/>',
+            f'      <inertial pos="0 0 0" mass="{_f(d.servo_reflected_mass_kg)}" diaginertia="1e-6 1e-6 1e-6"/>',
+            f'      <site name="spool_{side}" pos="0 0 0"/>',
+            "    </body>",
+        ]
     lines += [
         '    <body name="object" pos="0 0 0">',
         f'      <joint name="object_x" type="slide" axis="1 0 0" limited="false" '
@@ -243,35 +288,41 @@ def build_scene(spec: SceneSpec) -> str:
         "  </worldbody>",
         "  <tendon>",
     ]
-    for side in ("left", "right"):
-        lines.append(f'    <spatial name="{side}" width="0.001">')
-        lines.append(f'      <site site="anchor_{side}"/>')
-        lines += [f'      <site site="{side}{i}"/>' for i in range(n)]
+    for side, sign in (("left", -1.0), ("right", 1.0)):
+        cable = cable_rest_length(units, sign) + slack
+        lines.append(f'    <spatial name="{side}" width="0.001" limited="true" range="{_vec(0.0, cable)}" '
+                     f'solreflimit="{_f(sim.limit_timeconst_s)} 1" solimplimit="0.99 0.999 0.001">')
+        lines.append(f'      <site site="spool_{side}"/>')
+        counts: dict[int, int] = {}
+        for _, i, _xz in points[side]:
+            k = counts[i] = counts.get(i, -1) + 1
+            lines.append(f'      <site site="{side}{i}_{k}"/>')
         lines.append("    </spatial>")
     lines += ["  </tendon>", "  <actuator>"]
-    kp, kv, fmax = d.tendon_kp_n_per_m, d.tendon_kv_ns_per_m, d.tendon_max_force_n
-    for side, sign in (("left", -1.0), ("right", 1.0)):
-        rest = _tendon_rest_length(units, sign)
-        # force = kp * (rest + slack - u * stroke - length) - kv * rate, clamped to [-fmax, 0]
+    kp = d.servo_position_gain_n_per_m
+    for side in ("left", "right"):
+        # drive voltage: kp (u * stroke - q), saturated at the stall force
         lines.append(
-            f'    <general name="{side}" tendon="{side}" ctrlrange="0 1" ctrllimited="true" '
-            f'forcerange="{_vec(-fmax, 0)}" forcelimited="true" gaintype="fixed" '
-            f'gainprm="{_f(-kp * stroke)}" biastype="affine" biasprm="{_vec(kp * (rest + slack), -kp, -kv)}"/>'
+            f'    <general name="{side}" joint="spool_{side}" ctrlrange="0 1" ctrllimited="true" '
+            f'forcerange="{_vec(-fmax, fmax)}" forcelimited="true" gaintype="fixed" '
+            f'gainprm="{_f(kp * stroke)}" biastype="affine" biasprm="{_vec(0.0, -kp, 0.0)}"/>'
+        )
+    for side in ("left", "right"):
+        # back-EMF -c qdot, outside the voltage clamp; the joint's actuatorfrcrange is the current limit on the sum
+        lines.append(
+            f'    <general name="{side}_back_emf" joint="spool_{side}" ctrllimited="false" gaintype="fixed" '
+            f'gainprm="0" biastype="affine" biasprm="{_vec(0.0, 0.0, -back_emf)}"/>'
         )
     lines += ["  </actuator>", "  <sensor>"]
     lines.append('    <framepos name="tip" objtype="site" objname="tip"/>')
     lines += [f'    <framepos name="sample{j}" objtype="site" objname="sample{j}"/>' for j in range(len(samples))]
     lines.append('    <framepos name="object_pos" objtype="site" objname="object"/>')
     lines.append('    <framelinvel name="object_vel" objtype="site" objname="object"/>')
-    lines += [f'    <actuatorfrc name="force_{side}" actuator="{side}"/>' for side in ("left", "right")]
+    lines += [f'    <tendonlimitfrc name="tension_{side}" tendon="{side}"/>' for side in ("left", "right")]
+    lines += [f'    <tendonpos name="path_{side}" tendon="{side}"/>' for side in ("left", "right")]
+    lines += [f'    <jointpos name="spool_{side}" joint="spool_{side}"/>' for side in ("left", "right")]
     lines += [
         f'    <contact name="touch{i}" geom1="unit{i}" geom2="object" data="found" num="1"/>' for i in range(n)
     ]
     lines += ["  </sensor>", "</mujoco>"]
     return "\n".join(lines) + "\n"
-
-
-def tendon_rest_lengths(units: UnitGeometry) -> tuple[float, float]:
-    """Straight-pose cable path lengths (left, right) in metres."""
-    return _tendon_rest_length(units, -1.0), _tendon_rest_length(units, 1.0)
-

@@ -16,12 +16,12 @@ import mujoco
 import numpy as np
 from mujoco import rollout as mj_rollout
 
-from ..robot.mjcf import ObstacleSpec, SceneSpec, build_scene
+from ..robot.mjcf import SPOOL_GAP_M, ObstacleSpec, SceneSpec, build_scene
 
 __all__ = ["RolloutEngine", "Trajectory", "DIVERGENCE_SPEED_MPS", "DIVERGENCE_EXTENT_M"]
 
-# A state outside these bounds is unphysical for a 0.46 m robot driven by a
-# 60 N cable: such a rollout is flagged as diverged.
+# A state outside these bounds is unphysical for a half-metre robot driven by
+# ~100 N cables: such a rollout is flagged as diverged.
 DIVERGENCE_SPEED_MPS = 50.0
 DIVERGENCE_EXTENT_M = 5.0
 
@@ -43,6 +43,9 @@ class Trajectory:
     unit_contact: (nbatch, nstep, n_units) bool, unit i touches the object
     joint_angle: (nbatch, nstep, n_units) rad, positive bends toward the left
     tendon_force: (nbatch, nstep, 2) N, cable tension (left, right), >= 0
+    cable_length: (nbatch, nstep, 2) m, length of each cable (left, right)
+        in the robot, from the mount's guide point to the tip; while taut it
+        shortens exactly as its spool reels in
     diverged: (nbatch,) bool; True when the rollout produced NaN, an
         unphysical state, or MuJoCo reset it (time stopped advancing). The
         arrays of a diverged rollout are not meaningful and must be scored
@@ -60,6 +63,7 @@ class Trajectory:
     unit_contact: np.ndarray
     joint_angle: np.ndarray
     tendon_force: np.ndarray
+    cable_length: np.ndarray
     diverged: np.ndarray
     final_state: np.ndarray
 
@@ -110,6 +114,8 @@ class RolloutEngine:
         self._touch = np.array([m.sensor_adr[m.sensor(f"touch{i}").id] for i in range(self.n_units)])
         self._samples = np.array([m.sensor_adr[m.sensor(f"sample{j}").id] for j in range(self.n_samples)])
         self._object_qpos = m.jnt_qposadr[m.joint("object_x").id]
+        self._spool_qpos = np.array([m.jnt_qposadr[m.joint(f"spool_{side}").id] for side in ("left", "right")])
+        self._stroke_m = scene.design.stroke_mm / 1000.0
         self._obstacle_body = m.body("obstacle").id
         self._obstacle_geom = m.geom("obstacle").id
         self._qpos_adr_state = 1  # FULLPHYSICS state = [time, qpos, qvel, act, ...]
@@ -212,15 +218,19 @@ class RolloutEngine:
             if object_xz is None:
                 raise ValueError("give object_xz or initial_state")
             init = np.tile(self.initial_state(object_xz), (nbatch, 1))
+            # each spool starts where its motor starts: the first command (a start the straight body allows)
+            init[:, self._qpos_adr_state + self._spool_qpos] = np.clip(commands[:, 0], 0.0, 1.0) * self._stroke_m
         else:
             init = np.array(initial_state, dtype=np.float64).reshape(nbatch, self.nstate)
             init[:, 0] = 0.0
-        control, spec = commands, mujoco.mjtState.mjSTATE_CTRL
+        # the two back-EMF actuators take no control: zeros after the two servo setpoints
+        control = np.concatenate([commands, np.zeros((nbatch, nstep, self.model.nu - 2))], axis=2)
+        spec = mujoco.mjtState.mjSTATE_CTRL
         if object_force is not None:
             qfrc = np.zeros((nbatch, nstep, self.model.nv))
             dof = self.model.jnt_dofadr[self.model.joint("object_x").id]
             qfrc[:, :, dof:dof + 2] = object_force
-            control = np.concatenate([commands, qfrc], axis=2)
+            control = np.concatenate([control, qfrc], axis=2)
             spec = spec | mujoco.mjtState.mjSTATE_QFRC_APPLIED
         warm = np.zeros((nbatch, self.model.nv))
         runner = mj_rollout.rollout if self._pool is None else self._pool.rollout
@@ -243,7 +253,10 @@ class RolloutEngine:
         # state[k] is after step k+1, so the joint angle at time k*dt is state[k-1] (init for k = 0)
         joints = self._qpos_adr_state + np.arange(self.n_units)
         joint_angle = np.concatenate([init[:, None, joints], state[:, :-1, joints]], axis=1)
-        tension = -sensor[:, :, np.r_[self._sensor["force_left"], self._sensor["force_right"]]]
+        tension = sensor[:, :, np.r_[self._sensor["tension_left"], self._sensor["tension_right"]]]
+        # the cable in the robot: spool-to-tip path less the spool's travel and its gap to the mount
+        cable = (sensor[:, :, np.r_[self._sensor["path_left"], self._sensor["path_right"]]]
+                 - sensor[:, :, np.r_[self._sensor["spool_left"], self._sensor["spool_right"]]] - SPOOL_GAP_M)
 
         expected_time = dt * np.arange(1, nstep + 1)
         finite = np.isfinite(state).all(axis=(1, 2)) & np.isfinite(sensor).all(axis=(1, 2))
@@ -263,6 +276,7 @@ class RolloutEngine:
             unit_contact=sensor[:, :, self._touch] > 0,
             joint_angle=joint_angle,
             tendon_force=tension,
+            cable_length=cable,
             diverged=diverged,
             final_state=state[:, -1].copy(),
         )
