@@ -2,7 +2,7 @@
 # integration, see .dvc/config); `dvc repro` reads params.yaml. Edit here, then
 # run `spirob-olr compose-params` (or `dvc exp run`) to refresh params.yaml.
 defaults:
-  - robot: spirob46
+  - robot: measured_spirob
   - object: cylinder15
   - sim: default
   - objective: default

@@ -28,4 +28,5 @@ stiffness_profile_s: [0.0, 0.672, 0.857, 0.956]
 stiffness_profile_nm_per_rad: [0.404, 0.232, 0.285, 0.285]
 damping_ratio: 0.13               # the measured SpiRob's ring-downs: 0.13 +- 0.01 at every joint
 joint_limit_fraction: 1.0         # joint range +- delta_theta: the units' faces meet
+channel_closure_margin_deg: 6.0      # the free cable would close 6 deg past the limit: a span closing at the limit kinks the path and rollouts chatter (numerical; docs/decisions.md)
 n_body_samples: 20

@@ -54,6 +54,7 @@ class RobotSchema:
     stiffness_profile_nm_per_rad: List[float] = MISSING
     damping_ratio: float = MISSING
     joint_limit_fraction: float = MISSING
+    channel_closure_margin_deg: float = MISSING
     n_body_samples: int = MISSING
 
 

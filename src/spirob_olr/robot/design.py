@@ -70,15 +70,15 @@ class SpiralDesign:
         n_body_samples: evenly spaced centreline samples used by A_gap.
     """
 
-    length_m: float = 0.46
-    base_width_m: float = 0.084
-    tip_width_m: float = 0.010
+    length_m: float = 0.44
+    base_width_m: float = 0.10
+    tip_width_m: float = 0.03
     delta_theta_deg: float = 30.0
     thickness_m: float = 0.015
-    density_kg_m3: float = 1200.0
+    density_kg_m3: float = 1210.0
     hole_fraction_base: float = 0.9
     hole_fraction_tip: float = 0.5
-    clamped_units: int = 0
+    clamped_units: int = 1
     stroke_mm: float = 320.0
     tendon_max_force_n: float = 110.0
     servo_position_gain_n_per_m: float = 1.1e5

@@ -321,6 +321,7 @@ def build_scene(spec: SceneSpec) -> str:
     lines += [f'    <tendonlimitfrc name="tension_{side}" tendon="{side}"/>' for side in ("left", "right")]
     lines += [f'    <tendonpos name="path_{side}" tendon="{side}"/>' for side in ("left", "right")]
     lines += [f'    <jointpos name="spool_{side}" joint="spool_{side}"/>' for side in ("left", "right")]
+    lines += [f'    <jointactuatorfrc name="motor_{side}" joint="spool_{side}"/>' for side in ("left", "right")]
     lines += [
         f'    <contact name="touch{i}" geom1="unit{i}" geom2="object" data="found" num="1"/>' for i in range(n)
     ]

@@ -46,6 +46,8 @@ class Trajectory:
     cable_length: (nbatch, nstep, 2) m, length of each cable (left, right)
         in the robot, from the mount's guide point to the tip; while taut it
         shortens exactly as its spool reels in
+    motor_force: (nbatch, nstep, 2) N, each servo's force on its spool
+        (drive plus back-EMF, after the current limit; > 0 reels in)
     diverged: (nbatch,) bool; True when the rollout produced NaN, an
         unphysical state, or MuJoCo reset it (time stopped advancing). The
         arrays of a diverged rollout are not meaningful and must be scored
@@ -64,6 +66,7 @@ class Trajectory:
     joint_angle: np.ndarray
     tendon_force: np.ndarray
     cable_length: np.ndarray
+    motor_force: np.ndarray
     diverged: np.ndarray
     final_state: np.ndarray
 
@@ -277,6 +280,7 @@ class RolloutEngine:
             joint_angle=joint_angle,
             tendon_force=tension,
             cable_length=cable,
+            motor_force=sensor[:, :, np.r_[self._sensor["motor_left"], self._sensor["motor_right"]]],
             diverged=diverged,
             final_state=state[:, -1].copy(),
         )
