@@ -8,19 +8,30 @@ import pytest
 
 from spirob_olr.config import from_mapping, scene_from_cfg
 from spirob_olr.robot import DesignError, SceneSpec, SpiralDesign, build_scene, solve_growth_rate
-from spirob_olr.robot.mjcf import tendon_rest_lengths
+from spirob_olr.robot.mjcf import cable_rest_length
 
+DESIGN_TOOL = SpiralDesign(length_m=0.46, base_width_m=0.084, tip_width_m=0.010, clamped_units=0)
 DESIGNS = [
-    SpiralDesign(),
-    SpiralDesign(length_m=0.23, base_width_m=0.030, tip_width_m=0.007),
-    SpiralDesign(length_m=0.30, base_width_m=0.050, tip_width_m=0.008, delta_theta_deg=20.0),
-    SpiralDesign(length_m=0.60, base_width_m=0.100, tip_width_m=0.012, delta_theta_deg=45.0),
+    DESIGN_TOOL,
+    SpiralDesign(length_m=0.23, base_width_m=0.030, tip_width_m=0.007, clamped_units=0),
+    SpiralDesign(length_m=0.30, base_width_m=0.050, tip_width_m=0.008, delta_theta_deg=20.0, clamped_units=0),
+    SpiralDesign(length_m=0.60, base_width_m=0.100, tip_width_m=0.012, delta_theta_deg=45.0, clamped_units=0),
 ]
+
+
+def test_the_default_design_is_the_measured_spirob_with_its_first_segment_clamped():
+    """0.44 m, 100 -> 30 mm, 30 deg: 14 segments, the first in the mount, 13 hinges."""
+    design = SpiralDesign()
+    full, free = SpiralDesign(clamped_units=0).units(), design.units()
+    assert full.n == 14 and free.n == 13
+    np.testing.assert_allclose(free.length, full.length[1:], rtol=1e-12)
+    assert free.width_proximal[0] == pytest.approx(full.width_distal[0], rel=1e-12)
+    assert free.total_length == pytest.approx(design.length_m - full.length[0], rel=1e-9)
 
 
 def test_default_design_matches_the_public_design_tool():
     """The design tool's defaults (b ~ 0.17, 30 deg) give about 24 units and gamma ~ 1.09."""
-    units = SpiralDesign().units()
+    units = DESIGN_TOOL.units()
     assert units.n == 24
     assert 1.08 < units.gamma < 1.11
     assert 0.15 < units.b < 0.19
@@ -44,9 +55,12 @@ def test_units_follow_gamma_and_meet_the_design(design):
     # the effective cut angle stays within half a unit of the nominal one
     nominal = math.radians(design.delta_theta_deg)
     assert abs(units.delta_theta - nominal) <= nominal / (2 * units.n) + 1e-12 or units.n == 1
-    # stiffness and mass decrease toward the tip, cable holes stay inside the body
-    assert np.all(np.diff(units.stiffness) < 0) and np.all(np.diff(units.mass) < 0)
-    assert np.all(units.hole_offset < 0.5 * units.width_distal)
+    # mass decreases toward the tip, stiffness follows the measured profile, cable holes stay inside the body
+    assert np.all(np.diff(units.mass) < 0)
+    np.testing.assert_allclose(units.stiffness, np.interp(units.hinge_s, design.stiffness_profile_s,
+                                                          design.stiffness_profile_nm_per_rad))
+    faces_w = np.concatenate([units.width_proximal, units.width_distal[-1:]])
+    assert np.all(units.face_hole_offset < 0.5 * faces_w)
 
 
 @pytest.mark.parametrize("design", DESIGNS, ids=lambda d: f"L{d.length_m}-dt{d.delta_theta_deg}")
@@ -64,7 +78,8 @@ def test_mjcf_compiles_with_the_designed_chain(design):
     # unit masses as designed; the cable model's rest length equals MuJoCo's
     np.testing.assert_allclose(model.body_mass[[model.body(f"unit{i}").id for i in range(units.n)]],
                                units.mass, rtol=1e-6)
-    np.testing.assert_allclose(data.ten_length, tendon_rest_lengths(units), rtol=1e-9)
+    np.testing.assert_allclose(data.ten_length, [cable_rest_length(units, -1.0), cable_rest_length(units, 1.0)],
+                               rtol=1e-9)
     # the cables are slack at u = 0: no tension in the rest pose
     assert np.all(data.actuator_force == 0)
 
