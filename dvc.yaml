@@ -15,7 +15,7 @@ stages:
   build_model:
     cmd: python stages/build_model.py
     deps: [stages/build_model.py, stages/common.py, src/spirob_olr/robot]
-    params: [robot, object, sim]
+    params: [robot, object, sim, actuation.motor]
     outs:
       - data/robot/spirob.xml: {persist: true, cache: false}
       - data/robot/units.json: {persist: true, cache: false}
@@ -24,17 +24,18 @@ stages:
     cmd: python stages/physics_check.py
     deps: [stages/physics_check.py, stages/common.py, src/spirob_olr/robot, src/spirob_olr/sim,
            src/spirob_olr/pipeline/physics.py]
-    params: [robot, object, sim, horizon_s]
+    params: [robot, object, sim, actuation.motor, horizon_s]
     metrics:
       - metrics/physics.json: {persist: true, cache: false}
     outs:
       - plots/physics_probe_grasp.png: {persist: true, cache: false}
+      - reports/physics.md: {persist: true, cache: false}
 
   sample_conditions:
     cmd: python stages/sample_conditions.py
     deps: [stages/sample_conditions.py, stages/common.py, src/spirob_olr/conditions.py, src/spirob_olr/robot, src/spirob_olr/sim,
            src/spirob_olr/pipeline/sampling.py, src/spirob_olr/pipeline/settings.py, src/spirob_olr/viz/workspace.py]
-    params: [robot, object, sim, workspace, settings, profile.settings, profile.grasp, profile.throw]
+    params: [robot, object, sim, actuation.motor, workspace, settings, profile.settings, profile.grasp, profile.throw]
     outs:
       - data/conditions: {persist: true, cache: false}
     metrics:

@@ -1,22 +1,30 @@
 robot:
-  length_m: 0.46
-  base_width_m: 0.084
-  tip_width_m: 0.01
+  length_m: 0.44
+  base_width_m: 0.1
+  tip_width_m: 0.03
   delta_theta_deg: 30.0
   thickness_m: 0.015
-  density_kg_m3: 1200.0
+  density_kg_m3: 1210.0
   hole_fraction_base: 0.9
   hole_fraction_tip: 0.5
+  clamped_units: 1
   stroke_mm: 320.0
-  tendon_kp_n_per_m: 2500.0
-  tendon_kv_ns_per_m: 20.0
-  tendon_max_force_n: 60.0
-  stiffness_base_nm_per_rad: 0.5
-  stiffness_exponent: 3.0
-  damping_ratio: 1.0
-  armature_tip_kgm2: 3.0e-05
-  armature_exponent: 1.0
+  tendon_max_force_n: 110.0
+  servo_position_gain_n_per_m: 110000.0
+  servo_reflected_mass_kg: 1.0
+  stiffness_profile_s:
+  - 0.0
+  - 0.672
+  - 0.857
+  - 0.956
+  stiffness_profile_nm_per_rad:
+  - 0.404
+  - 0.232
+  - 0.285
+  - 0.285
+  damping_ratio: 0.13
   joint_limit_fraction: 1.0
+  channel_closure_margin_deg: 6.0
   n_body_samples: 20
 object:
   radius_m: 0.015

@@ -15,7 +15,8 @@ def main() -> None:
         write_json(out / "units.json", {
             "b": units.b, "a_m": units.a, "theta0_rad": units.theta0, "delta_theta_rad": units.delta_theta,
             "gamma": units.gamma, "length_m": units.length.tolist(),
-            "width_proximal_m": units.width_proximal.tolist(), "hole_offset_m": units.hole_offset.tolist(),
+            "width_proximal_m": units.width_proximal.tolist(), "face_hole_offset_m": units.face_hole_offset.tolist(),
+            "channel_inset_m": units.channel_inset.tolist(),
             "mass_kg": units.mass.tolist(), "stiffness_nm_per_rad": units.stiffness.tolist(),
         })
 

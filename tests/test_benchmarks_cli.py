@@ -172,5 +172,5 @@ def test_cocontraction_flags_both_cables_pulled_in_not_one(engine, monkeypatch):
     one = np.column_stack([np.ones(nstep), np.zeros(nstep)])
     traj = engine.run(np.stack([both, one]), np.array([0.3, 0.0]))  # the object out of reach
     limit = engine.scene.design.tendon_max_force_n
-    assert traj.tendon_force[0, -1].min() > 0.9 * limit and traj.tendon_force[1, -1, 1] < 0.1 * limit
+    assert traj.tendon_force[0, -1].min() > 0.75 * limit and traj.tendon_force[1, -1, 1] < 0.1 * limit
     assert cocontracted(traj, limit).tolist() == [True, False]

@@ -27,7 +27,7 @@ def no_engine(monkeypatch):
 
 @pytest.mark.parametrize("overrides, expected", [
     (["object.x=2.0", "object.z=2.0"], ["object.x", "2.0", "outside the workspace", "[-0.228, 0.227]"]),
-    (["object.x=0.2", "object.z=0.44"], ["object.x, object.z", "(0.2, 0.44)", "reach", "robot.length_m=0.46"]),
+    (["object.x=0.2", "object.z=0.44"], ["object.x, object.z", "(0.2, 0.44)", "reach", "robot.length_m=0.44"]),
     (["object.x=0.0", "object.z=0.2"], ["(0.0, 0.2)", "overlaps the robot at rest"]),
     (["budget=-5"], ["optimizer.budget", "-5", "positive integer"]),
     (["budget=abc"], ["optimizer.budget", "'abc'"]),  # a wrong type or not a positive integer

@@ -90,7 +90,7 @@ def test_body_samples_are_evenly_spaced_and_end_at_the_tip():
     data = mujoco.MjData(model)
     mujoco.mj_forward(model, data)
     z = np.array([data.site(f"sample{j}").xpos[2] for j in range(10)])
-    np.testing.assert_allclose(z, design.length_m * np.arange(1, 11) / 10, atol=1e-9)
+    np.testing.assert_allclose(z, design.units().total_length * np.arange(1, 11) / 10, atol=1e-9)
 
 
 def test_growth_rate_bisection_inverts_the_length_formula():
@@ -103,7 +103,7 @@ def test_growth_rate_bisection_inverts_the_length_formula():
 @pytest.mark.parametrize(
     "changes, fragment",
     [
-        ({"tip_width_m": 0.09}, "tip_width_m (0.09)"),
+        ({"tip_width_m": 0.12}, "tip_width_m (0.12)"),
         ({"length_m": 0.0}, "length_m must be a positive"),
         ({"length_m": -0.2}, "-0.2"),
         ({"delta_theta_deg": 120.0}, "delta_theta_deg must lie in [1, 90] degrees, got 120.0"),
@@ -123,7 +123,8 @@ def test_unknown_config_keys_are_rejected_with_their_name():
     with pytest.raises(DesignError, match=r"robot\.lenght_m"):
         from_mapping(SpiralDesign, {"lenght_m": 0.4}, "robot")
     with pytest.raises(DesignError, match=r"object\.colour"):
-        scene_from_cfg({"robot": {}, "object": {"colour": "red"}, "sim": {}})
+        scene_from_cfg({"robot": {}, "object": {"colour": "red"}, "sim": {},
+                        "actuation": {"motor": {"rate_limit_mm_s": 80.0}}})
 
 
 def test_joint_damping_has_the_configured_damping_ratio_against_mujocos_inertia():
@@ -140,4 +141,4 @@ def test_joint_damping_has_the_configured_damping_ratio_against_mujocos_inertia(
             j = m.joint(f"joint{i}")
             dof = m.jnt_dofadr[j.id]
             ratio = m.dof_damping[dof] / (2 * np.sqrt(m.jnt_stiffness[j.id] * inertia[dof, dof]))
-            assert ratio == pytest.approx(zeta, rel=2e-3), i
+            assert ratio == pytest.approx(zeta, rel=5e-3), i  # the design's plate inertia against the meshes'

@@ -322,7 +322,8 @@ def test_trajectory_wrappers():
     traj = Trajectory(
         times=np.linspace(0, 2, nstep), commands=np.full((nbatch, nstep, 2), 0.5), tip=tip, body=body,
         object_pos=obj, object_vel=vel, unit_contact=unit_contact, joint_angle=np.zeros((nbatch, nstep, 4)),
-        tendon_force=np.zeros((nbatch, nstep, 2)), diverged=diverged, final_state=np.zeros((nbatch, 1)))
+        tendon_force=np.zeros((nbatch, nstep, 2)), cable_length=np.full((nbatch, nstep, 2), 0.39),
+        motor_force=np.zeros((nbatch, nstep, 2)), diverged=diverged, final_state=np.zeros((nbatch, 1)))
     cost = throw_cost(traj, [0.0, 1.0], 2.5, PAPER)
     assert cost[0] == pytest.approx(-np.pi * 0.6 + 1.0 + 50 * (1 - 3 / 3.001) + 150 * (2.5 - 3.0), abs=1e-9)
     np.testing.assert_array_equal(cost[1:], [PENALTY, PENALTY])

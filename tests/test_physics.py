@@ -20,7 +20,7 @@ from spirob_olr.sim import RolloutEngine
 HORIZON_S = 3.5
 ROOT = Path(__file__).resolve().parents[1]
 FAR_AWAY = (0.35, 0.45)  # object parked outside the robot's sweep
-GRASP_OBJECT = (-0.04, 0.40)  # in reach on the left, beside the distal third of the body
+GRASP_OBJECT = (-0.04, 0.40)  # just beyond the tip: a left curl moves away from it
 
 
 @pytest.fixture(scope="module")
@@ -44,59 +44,66 @@ def test_left_pull_curls_left_right_pull_curls_right(engine):
     q_left, q_right = traj.joint_angle[0, -1], traj.joint_angle[1, -1]
     # every joint bends toward the pulled side (positive = left)
     assert np.all(q_left > 0) and np.all(q_right < 0)
-    # a spiral: the total curl exceeds one and a half turns, tighter toward the tip
-    assert q_left.sum() > 3 * np.pi
-    assert q_left[-6:].mean() > q_left[:6].mean()
+    # a spiral: the measured joints (base about as stiff as the tip, the base's cable lever 5x the tip's) curl
+    # from the base, whose joints close to their limits, and the tip comes back below the base
+    limit = engine.model.jnt_range[: engine.n_units, 1]
+    assert np.all(q_left[:3] > 0.97 * limit[:3])
+    assert q_left.sum() > np.pi
     tip_l, tip_r = traj.tip[0, -1], traj.tip[1, -1]
-    assert tip_l[0] < -0.05 and tip_r[0] > 0.05
-    assert tip_l[1] < 0.15  # the tip has curled back toward the base
+    assert tip_l[0] < -0.03 and tip_r[0] > 0.03
+    assert tip_l[1] < 0.0
     # mirror symmetry between the two sides
     np.testing.assert_allclose(tip_l, tip_r * [-1, 1], atol=1e-6)
     np.testing.assert_allclose(traj.body[0], traj.body[1] * [-1, 1], atol=1e-6)
 
 
-@pytest.mark.parametrize("level", [0.3, 0.7, 1.0])
-def test_equal_pulls_keep_the_body_straight(engine, level):
-    traj = engine.run(constant(engine, level, level)[None], FAR_AWAY)
-    assert np.abs(traj.joint_angle).max() < 1e-9
-    np.testing.assert_allclose(traj.tip[0, -1], [0.0, 0.46], atol=1e-6)
-    if level > 0.5:  # above the slack point both cables are taut and co-contract
-        assert np.all(traj.tendon_force[0, -1] > 1.0)
-    else:
-        assert np.all(traj.tendon_force[0, -1] == 0.0)
+def test_slack_cables_leave_the_body_straight_and_both_pulled_buckle_it(engine):
+    """Below the slack point nothing pulls. Above it the servos pull an inextensible cable against a straight
+    body and stall at their force limit, beyond every hinge's critical tension (T_crit = k / inset, 31-105 N):
+    the body buckles sideways and stays inside its limits."""
+    traj = engine.run(np.stack([constant(engine, 0.3, 0.3), constant(engine, 0.9, 0.9)]), FAR_AWAY)
+    length = engine.scene.design.units().total_length
+    assert np.abs(traj.joint_angle[0]).max() < 1e-9 and np.all(traj.tendon_force[0] == 0.0)
+    np.testing.assert_allclose(traj.tip[0, -1], [0.0, length], atol=1e-6)
+    fmax = engine.scene.design.tendon_max_force_n
+    np.testing.assert_allclose(traj.tendon_force[1, -1], fmax, rtol=0.01)
+    assert np.abs(traj.joint_angle[1, -1]).max() > 0.1  # buckled
+    assert np.degrees(np.abs(traj.joint_angle[1]) - engine.model.jnt_range[: engine.n_units, 1]).max() < 5.0
 
 
 def test_zero_command_returns_to_the_rest_pose(engine):
-    """Curl fully, release at 1.5 s; 5.5 s later the elastic body is back at rest."""
-    cmd = ramp(engine, 1.0, 1.0, 0.0, horizon_s=7.0)
-    cmd[engine.nstep_for(1.5):] = 0.0
+    """Curl fully (the servo reels in the 160 mm from taut to u = 1 in 2 s), release at 2.5 s; 12.5 s later the
+    elastic body is back at rest (the base, 5 rad/s at zeta 0.13, rings down over seconds)."""
+    cmd = constant(engine, 1.0, 0.0, horizon_s=15.0)
+    cmd[engine.nstep_for(2.5):] = 0.0
     traj = engine.run(cmd[None], FAR_AWAY)
-    assert traj.joint_angle[0, engine.nstep_for(1.4)].sum() > np.pi  # it was curled
+    assert traj.joint_angle[0, engine.nstep_for(2.4)].sum() > np.pi  # it was curled
     assert np.degrees(np.abs(traj.joint_angle[0, -1])).max() < 1.0
-    assert np.linalg.norm(traj.tip[0, -1] - [0.0, 0.46]) < 0.005
+    assert np.linalg.norm(traj.tip[0, -1] - [0.0, engine.scene.design.units().total_length]) < 0.005
 
 
 def test_joint_limits_hold_under_maximal_command(engine):
-    # full pull on one cable, and full pull against a partly taut antagonist (60 N on both)
-    cmds = np.stack([constant(engine, 1, 0), constant(engine, 1, 0.3), ramp(engine, 0.5, 1, 0)])
+    # full pull on one cable, and full pull against a taut antagonist (both servos stalled)
+    cmds = np.stack([constant(engine, 1, 0), constant(engine, 1, 0.6), ramp(engine, 0.5, 1, 0)])
     traj = engine.run(cmds, FAR_AWAY)
     limit = engine.model.jnt_range[: engine.n_units, 1]
     excess_deg = np.degrees(np.abs(traj.joint_angle) - limit)
-    # the drive's full force on one cable, nearly on the other (where the curl stops depends on which joints
-    # reach their limits first)
-    assert traj.tendon_force[1, -1].max() == pytest.approx(60.0) and traj.tendon_force[1, -1].min() > 50.0
-    # steady state: within 0.5 deg of the limit even at the drive's full force
-    assert excess_deg[:, -engine.nstep_for(0.5):].max() < 0.5
+    fmax = engine.scene.design.tendon_max_force_n
+    np.testing.assert_allclose(traj.tendon_force[1, -1], fmax, rtol=0.01)
+    # steady state: within 3 deg of the limit at the servos' full force (MuJoCo's soft limit on a light tip)
+    assert excess_deg[:, -engine.nstep_for(0.5):].max() < 3.0
     # a fast (0.5 s) ramp to full pull overshoots the soft limit by at most 3 deg
     assert excess_deg[2].max() < 3.0
 
 
-def test_ramp_command_wraps_the_tip_around_an_object(engine):
-    traj = engine.run(ramp(engine, 2.0, 1.0, 0.0)[None], GRASP_OBJECT)
+def test_a_ramp_curl_sweeps_a_near_object_toward_the_base(engine):
+    """A slow one-sided curl closes from the base: it sweeps an object beside the body into the base's eye,
+    winding the tip more than half a turn around it."""
+    traj = engine.run(ramp(engine, 2.0, 1.0, 0.0)[None], (-0.12, 0.20))
     assert not traj.diverged[0]
-    assert a_wrap(traj.tip, traj.object_pos, upto=-1)[0] > 2 * np.pi
-    # the object ends enclosed, touching several units at once
-    assert traj.unit_contact[0, -1].sum() >= 3
+    assert a_wrap(traj.tip, traj.object_pos, upto=-1)[0] > np.pi
+    assert traj.contact[0].any()
+    assert np.linalg.norm(traj.object_pos[0, -1]) < np.linalg.norm([-0.12, 0.20]) - 0.05
 
 
 def test_obstacle_blocks_the_body(engine):
@@ -190,10 +197,9 @@ def test_random_commands_never_diverge(engine, motor, knots, x, z):
 
 
 def test_blow_up_is_flagged_not_raised(tmp_path, monkeypatch):
-    """An unstable design (absurd cable stiffness, coarse step) diverges and is flagged."""
+    """An unstable design (absurd servo gain and force, coarse step) diverges and is flagged."""
     monkeypatch.chdir(tmp_path)  # MuJoCo writes its warning log to the working directory
-    design = SpiralDesign(tendon_kp_n_per_m=1e9, tendon_kv_ns_per_m=0.0, tendon_max_force_n=1e9,
-                          armature_tip_kgm2=0.0)
+    design = SpiralDesign(tendon_max_force_n=1e9, servo_position_gain_n_per_m=1e12)
     eng = RolloutEngine(SceneSpec(design=design, sim=SimOptions(timestep_s=0.01, integrator="Euler")))
     good = RolloutEngine(SceneSpec())
     cmd = np.tile([1.0, 0.0], (200, 1))[None]

@@ -45,7 +45,7 @@ def test_every_group_has_a_schema():
 def test_a_key_a_group_file_leaves_out_is_missing_and_named(tmp_path):
     conf = tmp_path / "conf"
     shutil.copytree(CONF, conf)
-    robot = conf / "robot" / "spirob46.yaml"
+    robot = conf / "robot" / "measured_spirob.yaml"  # the default robot
     robot.write_text("".join(line for line in robot.read_text().splitlines(keepends=True)
                              if not line.startswith("damping_ratio:")))
     cfg = _compose(conf)

@@ -59,7 +59,7 @@ def test_whip_loophole_earns_sweep_but_no_success(engine):
     traj = Trajectory(times=real.times, commands=real.commands, tip=tip, body=body, object_pos=obj,
                       object_vel=np.zeros_like(obj), unit_contact=np.zeros_like(real.unit_contact),
                       joint_angle=real.joint_angle, tendon_force=real.tendon_force,
-                      diverged=np.zeros(1, bool), final_state=real.final_state)
+                      cable_length=real.cable_length, motor_force=real.motor_force, diverged=np.zeros(1, bool), final_state=real.final_state)
     assert a_wrap(tip, obj)[0, -1] == pytest.approx(2 * np.pi, abs=1e-6)
     held = ObjectiveWeights()
     # the gap term charges for an object far from the body

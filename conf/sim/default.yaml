@@ -2,7 +2,7 @@ defaults:
   - /schema/sim@_here_  # the keys and types (spirob_olr.schema)
   - _self_
 
-timestep_s: 0.002           # chosen with benchmarks/timestep_sensitivity.py on the motor model (docs/decisions.md, 2026-12-16)
+timestep_s: 0.002           # benchmarks/timestep_sensitivity.py on the servo model; 1 ms meets more of its criteria at 1.9x the cost (docs/decisions.md, "Timestep with the spool servos")
 integrator: implicitfast
 solver: Newton
 cone: elliptic
@@ -10,4 +10,4 @@ impratio: 10.0
 iterations: 50
 slack_fraction: 0.5
 contact_timeconst_s: 0.01   # soft contact time constant: 5 steps at 2 ms
-limit_timeconst_s: 0.004    # 2 steps at 2 ms (MuJoCo's floor); joint limits stiffer: they must hold under 60 N of cable tension
+limit_timeconst_s: 0.004    # 2 steps at 2 ms (MuJoCo's floor), for the joint limits and the cables' inextensibility

@@ -193,10 +193,11 @@ def check_solve_inputs(cfg: dict[str, Any]):
             raise InputError(f"{alias} ({key})={value} m: outside the workspace, allowed [{lo}, {hi}] m "
                              f"(workspace.{key[-3]}_range_m)")
     scene = scene_from_cfg(cfg)
-    reach = scene.design.length_m
+    reach = scene.design.units().total_length  # the free body, past the clamped units
     if math.hypot(x, z) > reach:
         raise InputError(f"object.x, object.z (solve.x_m, solve.z_m)=({x}, {z}) m: {math.hypot(x, z):.3f} m from "
-                         f"the base, beyond the robot's reach; allowed: within robot.length_m={reach} m")
+                         f"the base, beyond the robot's reach; allowed: within the free body's {reach:.3f} m "
+                         f"(robot.length_m={scene.design.length_m} less robot.clamped_units)")
     if overlaps_rest_pose(scene.design.units(), x, z, scene.object.radius_m):
         raise InputError(f"object.x, object.z (solve.x_m, solve.z_m)=({x}, {z}) m: the object overlaps the "
                          f"robot at rest; allowed: at least its radius + 5 mm clear of the body")

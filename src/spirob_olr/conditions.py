@@ -314,7 +314,7 @@ class ReachMap:
         commands = probe_commands(engine.nstep_for(PROBE_HORIZON_S), engine.timestep)
         settled = engine.nstep_for(PROBE_SETTLE_S)
         parked = ObstacleSpec(x_m=OBSTACLE_PARKED_X_M, z_m=0.0)
-        length = engine.scene.design.length_m
+        length = engine.scene.design.units().total_length  # the free body
         arc = length * np.arange(1, engine.n_samples + 1) / engine.n_samples
         graspable = np.flatnonzero((arc >= length / 3) & (arc <= length - wrap_margin_m))
         if graspable.size == 0:

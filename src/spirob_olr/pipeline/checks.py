@@ -77,7 +77,8 @@ def check_config(cfg: Mapping[str, Any]) -> dict[str, Any]:
     # the nearest point of the box must be within the robot's length of the base
     (x0, x1), (z0, z1) = ws.x_range_m, ws.z_range_m
     nearest = math.hypot(min(max(0.0, x0), x1), min(max(0.0, z0), z1))
-    if nearest > scene.design.length_m:
+    reach = scene.design.units().total_length  # the free body, past the clamped units
+    if nearest > reach:
         raise ConfigError(f"workspace: the box {ws.x_range_m} x {ws.z_range_m} m lies outside the robot's reach "
-                          f"({scene.design.length_m} m from the base)")
+                          f"({reach:.3f} m from the base)")
     return cfg

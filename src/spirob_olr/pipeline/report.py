@@ -200,7 +200,7 @@ def _joint_text(warmstart: Mapping[str, Any], task: str) -> str:
 _PAPER_SPEED_TEXT = (
     "Our release speeds are not tuned to the paper's: they are several times the paper's hardware speeds "
     "(0.56-0.96 m/s) because the paper's A_vel = v_min - |v_rel| keeps rewarding speed beyond v_min and our "
-    "60 N cables can fling the light object hard; fast flings are also what makes throws sensitive to the "
+    "110 N servos can fling the light object hard; fast flings are also what makes throws sensitive to the "
     "timestep and to the hardware rate limit.")
 
 
@@ -210,7 +210,7 @@ def _hinge_text(margin: float) -> str:
         f"Our speed term is the hinge A_vel = max(0, {1 + margin:g} v_min - |v_rel|) (`objective.speed_hinge: true`, "
         f"`objective.speed_margin: {margin:g}`), not the paper's v_min - |v_rel|. With the paper's term every m/s "
         "above v_min lowers the cost by w_vel, so the optimizer trades release direction for speed; in our physics "
-        "(60 N cables, a light object) that gave 3-8 m/s releases (the paper's hardware: 0.56-0.96 m/s), "
+        "(strong cables, a light object) that gave 3-8 m/s releases (the paper's hardware: 0.56-0.96 m/s), "
         "timestep-sensitive flings and direction errors far above 5 deg. The hinge charges only a shortfall; its "
         "margin above v_min keeps releases off the edge that the success test's re-check at a finer timestep "
         "decides by noise (the test itself asks for v_min). `objective.speed_hinge=false` restores the paper's term.")

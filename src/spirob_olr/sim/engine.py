@@ -221,8 +221,9 @@ class RolloutEngine:
             if object_xz is None:
                 raise ValueError("give object_xz or initial_state")
             init = np.tile(self.initial_state(object_xz), (nbatch, 1))
-            # each spool starts where its motor starts: the first command (a start the straight body allows)
-            init[:, self._qpos_adr_state + self._spool_qpos] = np.clip(commands[:, 0], 0.0, 1.0) * self._stroke_m
+            # each spool starts at its first command, at most where the straight body's cable is just taut
+            init[:, self._qpos_adr_state + self._spool_qpos] = self._stroke_m * np.clip(
+                commands[:, 0], 0.0, self.scene.sim.slack_fraction)
         else:
             init = np.array(initial_state, dtype=np.float64).reshape(nbatch, self.nstate)
             init[:, 0] = 0.0
