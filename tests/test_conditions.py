@@ -118,15 +118,21 @@ def test_rest_pose_overlap():
 
 
 def test_reach_map_physical_points(reach):
-    x = [0.0, -0.08, 0.08, 0.0, 0.0, 0.0, 0.22, -0.227]
-    z = [0.30, 0.05, 0.05, 0.33, 0.44, 1.0, 0.44, 0.45]
-    # mid-body at rest, both full-curl regions; the tip region (no body left to wrap) and
+    """The measured SpiRob (issue 35): a free body of L = 0.388 m, so the graspable arc is [L / 3, L - 0.085]
+    = [0.129, 0.303] m. A full curl (every hinge at 29.4 deg) holds that arc at (-0.105, 0.063) to
+    (-0.143, -0.030) m, and its mirror image. Measured with probes that have settled (ramps from the slack
+    point held to 2.5 s, or from 0 held to 5 s): the points below as asserted, the farthest reachable cell at
+    0.310 m (bound 0.328 m) and 41-42 % of the workspace (the 0.46 m robot of the paper's design reached more
+    of the same box)."""
+    x = [0.0, -0.12, 0.12, 0.0, 0.0, 0.0, 0.22, -0.227]
+    z = [0.30, 0.05, 0.05, 0.20, 0.36, 1.0, 0.44, 0.45]
+    # mid-body at rest (twice), both full-curl regions; the tip region (no body left to wrap) and
     # beyond the arm's length: no
     np.testing.assert_array_equal(reach.reachable(x, z), [True, True, True, True, False, False, False, False])
     # no graspable point lies farther from the base than L - wrap margin
     cx, cz = reach.cell_centres()
     assert np.hypot(cx, cz)[reach.grid].max() <= L - 0.085 + reach.tolerance_m + reach.cell_m
-    assert 0.4 < reach.fraction_of_workspace() < 0.9
+    assert 0.3 < reach.fraction_of_workspace() < 0.9
 
 
 def test_reach_map_is_mirror_symmetric_within_one_cell(reach):

@@ -183,22 +183,32 @@ def test_a_slow_curl_still_grasps_after_rescaling(engine):
     assert out["success"] and out["duration_s"] == pytest.approx(2 * T, abs=0.02)
 
 
+# A verified throw90 success on the measured SpiRob (issue 35), found with `spirob-olr solve setting=throw90
+# object.x=0.1526 object.z=0.0895` (CMA-ES, seed 0: verified after 289 rollouts at 2 ms and 0.5 ms).
+THROW90_XZ = (0.1526, 0.0895)
+THROW90_P = np.array([
+    0.6461042061866916, 2.6240796396160935, -1.4184603544087873, 1.469219380542662,
+    -1.8777288559473324, -0.4021335194727793, 1.8062725409323663, 2.113477369265625,
+    -0.15825072284322905, -3.427031930626035, 0.9762384653263265, -0.3033547383070737,
+    2.0453439515578014, 0.3038943126352292, 0.7700278682451649, -1.7171672237143856,
+    -0.08177341603324084, -1.1616620981962578, -0.3559078011934689, 0.9537109261156285,
+    0.21009302322088752, 0.7202412252372656, 0.03386003523771142, 0.9934241957197585])
+
+
 def test_rescaling_a_strike_slows_the_release_and_is_flagged(engine):
-    """A 0.3 s pull that strikes the object at 1.7 m/s; stretched to 80 mm/s the body only nudges it."""
-    horizon = 1.2
-
-    def strike(s):
-        return np.column_stack([0.9 * STROKE * np.clip((s * horizon - 0.1) / 0.3, 0, 1), 0 * s])
-
-    cond = TaskCondition.throw(-0.08, 0.35, 219.0, 0.5)  # toward -x, -z: where the strike sends it
-    fast = export_profile(strike, horizon, STROKE, ExportSpec(max_rate_mm_s=1e6))
-    slow = export_profile(strike, horizon, STROKE, SPEC)
-    assert fast.factor == 1.0 and slow.factor == pytest.approx(960.0 / 80.0, rel=1e-3)
-    problem = Problem(engine=engine, condition=cond, bounds=DEFAULT_BOUNDS, horizon_s=horizon,
-                      motor=None, verify_timestep_divisor=1)
+    """A verified throw whose commands peak at 488 mm/s: exported unscaled (for motors without a limit) it
+    still throws, since the spools (at most 80 mm/s, issue 35) still follow its reversal in time (measured:
+    released at 0.31 m/s, 1.8 deg off). Stretched 6.1x to the 80 mm/s limit the reversal is quasi-static and
+    the body only pushes the object along (measured: 3e-6 m/s at release): flagged, not hidden."""
+    cond = TaskCondition.throw(*THROW90_XZ, 90.0, 0.24)
+    fast = export_p(THROW90_P, T, STROKE, ExportSpec(max_rate_mm_s=1e6))
+    slow = export_p(THROW90_P, T, STROKE, SPEC)
+    assert fast.factor == 1.0 and slow.factor > 5.0
+    assert slow.factor == pytest.approx(slow.peak_rate_before_mm_s / SPEC.max_rate_mm_s, rel=1e-2)
+    problem = _problem(engine, cond)
     before = reverify(problem, fast.times_s, fast.displacement_mm, STROKE)
     after = reverify(problem, slow.times_s, slow.displacement_mm, STROKE)
-    assert before["release_speed_mps"] > 1.0 and before["success"]
+    assert before["release_speed_mps"] > cond.v_min_mps and before["success"]
     assert not after["success"]  # flagged, not hidden
     assert after["release_speed_mps"] is None or after["release_speed_mps"] < 0.5 * before["release_speed_mps"]
 

@@ -60,9 +60,10 @@ def test_throw_problem_without_contact_gets_the_penalty(engine):
 
 
 def test_a_diverged_rollout_is_scored_as_a_failure(tmp_path, monkeypatch):
+    """A servo of 1e9 N/m with no force limit on the 1 kg spool, explicit Euler at 10 ms: the drive's
+    natural frequency (3e4 rad/s) is far past 2 / dt, and the rollout blows up in its first step."""
     monkeypatch.chdir(tmp_path)
-    design = SpiralDesign(tendon_kp_n_per_m=1e9, tendon_kv_ns_per_m=0.0, tendon_max_force_n=1e9,
-                          armature_tip_kgm2=0.0)
+    design = SpiralDesign(servo_position_gain_n_per_m=1e9, tendon_max_force_n=1e9)
     bad = RolloutEngine(SceneSpec(design=design, sim=SimOptions(timestep_s=0.01, integrator="Euler")))
     for cond in [TaskCondition.grasp(*PROBE_OBJECT), TaskCondition.throw(*PROBE_OBJECT, 90.0, 0.2)]:
         problem = Problem(bad, cond, DEFAULT_BOUNDS, motor=None, verify_timestep_divisor=1)
@@ -72,11 +73,13 @@ def test_a_diverged_rollout_is_scored_as_a_failure(tmp_path, monkeypatch):
 
 
 def test_solve_command_writes_solution_commands_and_figure(tmp_path, mlflow_store):
+    """The object sits beside the middle of the body (the measured robot's free body reaches 0.388 m; solve
+    refuses an object beyond it)."""
     out = tmp_path / "solve"
-    main(["solve", "--out", str(out), "object.x=-0.04", "object.z=0.40", "budget=33", "parallel.nthread=2",
+    main(["solve", "--out", str(out), "object.x=-0.12", "object.z=0.20", "budget=33", "parallel.nthread=2",
           f"tracking.store={mlflow_store}"])  # its run goes to a store of the test's own
     summary = json.loads((out / "solution.json").read_text())
-    assert summary["condition"]["object_x_m"] == -0.04 and summary["evaluations"] <= 33
+    assert summary["condition"]["object_x_m"] == -0.12 and summary["evaluations"] <= 33
     assert len(summary["p"]) == 24
     table = np.loadtxt(out / "commands_100hz.csv", delimiter=",", skiprows=1)
     assert table.shape == (351, 3)  # 0 .. 3.5 s at 100 Hz
@@ -100,16 +103,22 @@ def test_every_refiner_runs_on_the_real_problem_within_budget(engine, method):
 
 
 def test_a_success_counts_only_if_it_also_passes_at_the_finer_timestep(engine):
-    """success.verify_timestep_divisor: success = pass at dt AND pass at dt / k; costs stay those of dt."""
+    """success.verify_timestep_divisor: success = pass at dt AND pass at dt / k; costs stay those of dt.
+
+    On the measured robot a left curl catches the probe object in the eye of its spiral, where it rattles
+    (one unit touching at the end, 156-183 deg of coverage): the loose test below passes both curls at dt and
+    at dt / 4, and passes none of 64 uniform draws from the search box. So the batch is the two curls, the
+    straight body and 16 curls perturbed by 10 % of the box (seed 0): 3 of the 16 pass at dt (draws 0, 11, 14),
+    and draw 14 ends with no unit touching at dt / 4."""
     from spirob_olr.success import GraspSuccessSpec
 
     cond = TaskCondition.grasp(*PROBE_OBJECT)
     loose = GraspSuccessSpec(min_coverage_deg=60.0, min_units_in_contact=1, push_duration_s=0.1,
                              max_push_displacement_m=0.05)  # loose, so that some candidates pass
-    rng = np.random.default_rng(1)  # a draw with candidates that pass at dt but not at dt / 4
+    rng = np.random.default_rng(0)  # a draw with candidates that pass at dt but not at dt / 4
     box = DEFAULT_BOUNDS
-    params = np.vstack([smooth_left_curl_p(), left_curl_p(), neutral_p(),
-                        box.lower + rng.uniform(size=(16, box.lower.size)) * (box.upper - box.lower)])
+    perturbed = left_curl_p() + 0.1 * rng.standard_normal((16, box.lower.size)) * (box.upper - box.lower)
+    params = np.vstack([smooth_left_curl_p(), left_curl_p(), neutral_p(), np.clip(perturbed, box.lower, box.upper)])
     plain = Problem(engine, cond, box, grasp_spec=loose, motor=None, verify_timestep_divisor=1)
     fine = Problem(engine.finer(4), cond, box, grasp_spec=loose, motor=None, verify_timestep_divisor=1)
     verified = Problem(engine, cond, box, grasp_spec=loose, verify_timestep_divisor=4, motor=None)

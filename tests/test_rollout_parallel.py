@@ -2,16 +2,19 @@
 same costs and outcomes bit for bit (the parallel-efficiency figures of benchmarks/rollout_speed.py compare the
 same work), and the engine's divergence flags catch NaN, infinite and out-of-bounds samples."""
 
+import dataclasses
 from pathlib import Path
 
 import numpy as np
 import pytest
 
+from spirob_olr.actuation import PARAM_LAYOUT, neutral_p
 from spirob_olr.cli import load_config
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.config import problem_spec_from_cfg
 from spirob_olr.sim import RolloutEngine
 from spirob_olr.sim.engine import DIVERGENCE_EXTENT_M, DIVERGENCE_SPEED_MPS
+from spirob_olr.success import GraspSuccessSpec
 
 ROOT = Path(__file__).resolve().parents[1]
 
@@ -28,11 +31,32 @@ def _params(spec, n: int, seed: int) -> np.ndarray:
     return lower + np.random.default_rng(seed).uniform(size=(n, lower.size)) * (upper - lower)
 
 
-@pytest.mark.parametrize("condition, n", [(TaskCondition.grasp(-0.04, 0.40), 16),
+# A looser grasp test than the configured one. On the measured robot a full left curl catches the 15 mm object
+# beside the middle of the body in the eye of its spiral, where it rattles (1 unit touching, ~180 deg of
+# coverage): the configured test (240 deg, 3 units, 15 mm under 0.1 N) passes no such curl, and none of 16
+# uniform p. This one passes the curl, so the grasp batch runs the retention pushes and the re-check at
+# timestep / 4 (the thresholds do not matter here, only that those code paths run on both thread counts).
+LOOSE = GraspSuccessSpec(min_coverage_deg=60.0, min_units_in_contact=1, push_duration_s=0.1,
+                         max_push_displacement_m=0.05)
+
+
+def _left_curl_p() -> np.ndarray:
+    """p whose commands are the constant (u_L, u_R) = (1, 0): b0 = 1/2, kappa g s = 1/2."""
+    p = neutral_p()
+    p[PARAM_LAYOUT["s0"]] = 0.5
+    p[PARAM_LAYOUT["a"]] = 1.0
+    return p
+
+
+@pytest.mark.parametrize("condition, n", [(TaskCondition.grasp(-0.12, 0.20), 16),
                                           (TaskCondition.throw(0.1, 0.2, 135.0, 0.18), 8)], ids=["grasp", "throw"])
 def test_evaluate_is_bit_identical_on_1_and_2_threads(spec, condition, n):
-    """n random p; the grasp's 16 hold a success, so retention pushes and the finer-timestep re-check run too."""
+    """n random p; the grasp's batch is a left curl and 15 random p with the loose grasp test: the curl passes
+    it (at the timestep and at timestep / 4), so retention pushes and the finer-timestep re-check run too."""
     params = _params(spec, n, 0)
+    if not condition.is_throw:
+        spec = dataclasses.replace(spec, grasp_spec=LOOSE)
+        params = np.vstack([_left_curl_p(), params[1:]])
     one, two = (spec.problem(RolloutEngine(spec.scene, nthread=k), condition).evaluate(params) for k in (1, 2))
     assert one.success.any() or condition.is_throw
     for key in one.__dataclass_fields__:

@@ -12,12 +12,14 @@ import imageio.v2 as imageio
 import numpy as np
 import pytest
 
+from spirob_olr.actuation import tendon_commands
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.hardware.calibration import calibrate_grid
 from spirob_olr.hardware.drivers import SimTwinDriver, VirtualClock
+from spirob_olr.hardware.export import export_p
 from spirob_olr.hardware.protocol import compare_to_truth
 from spirob_olr.hardware.runner import execute_trial
-from spirob_olr.hardware.spec import CameraSpec, HardwareError, TrackerSpec
+from spirob_olr.hardware.spec import CameraSpec, ExportSpec, HardwareError, TrackerSpec
 from spirob_olr.hardware.tracking import observe_frame
 from spirob_olr.hardware.video_eval import estimate_release, evaluate_frames, evaluate_video
 from spirob_olr.objectives import find_release, release_direction_error_deg
@@ -105,25 +107,47 @@ def test_render_rollout_writes_mp4_and_gif(engine, tmp_path):
     assert reader.get_meta_data()["fps"] == pytest.approx(50)
     assert len(frames) == len(frame_indices(len(traj.times), engine.timestep, 50)) == 15
     assert frames[0].shape == (SIZE, SIZE, 3)
-    moving = ramp_commands(engine, 0.3, 0.05, 1.0, 0.0)  # a frame that repeats the last would be merged in a GIF
+    # a frame that repeats the last would be merged in a GIF: the body must move in every frame. A ramp from 0
+    # spends its first 2 s reeling in the slack (issue 35); a full pull from t = 0 starts the spool at the slack
+    # point, and the body curls at once
+    moving = np.tile([1.0, 0.0], (engine.nstep_for(0.3), 1))
     _, gif = render_rollout(engine, moving, PROBE_OBJECT, tmp_path / "a.gif", CAM, fps=10, size=(160, 160))
     assert len(imageio.mimread(gif)) == 3
     with pytest.raises(Exception, match="mp4 or .gif"):
         render_rollout(engine, cmds, PROBE_OBJECT, tmp_path / "a.avi", CAM)
 
 
-def _strike(engine, horizon=1.2):
-    """A 0.3 s pull to u_L = 0.9 that strikes an object at (-0.08, 0.35) m: released at about 1.7 m/s."""
-    t = np.arange(engine.nstep_for(horizon)) * engine.timestep
-    return np.stack([0.9 * np.clip((t - 0.1) / 0.3, 0, 1), 0 * t], axis=-1)
+# A verified throw90 success on the measured SpiRob (issue 35), found with `spirob-olr solve setting=throw90
+# object.x=0.1526 object.z=0.0895` (CMA-ES, seed 0: verified after 289 rollouts at 2 ms and 0.5 ms). The spool
+# servos cannot flick an object at 1.7 m/s as the old ideal motors did (no cable moves faster than 80 mm/s), so
+# the strike of these tests is this throw: with ideal motors at the commands it releases the object at
+# 0.30 m/s, 88 deg, at 2.11 s (2.61 s as an exported file, after its 0.5 s settle).
+THROW90_XZ = (0.1526, 0.0895)
+THROW90_HORIZON_S = 3.5
+THROW90_P = np.array([
+    0.6461042061866916, 2.6240796396160935, -1.4184603544087873, 1.469219380542662,
+    -1.8777288559473324, -0.4021335194727793, 1.8062725409323663, 2.113477369265625,
+    -0.15825072284322905, -3.427031930626035, 0.9762384653263265, -0.3033547383070737,
+    2.0453439515578014, 0.3038943126352292, 0.7700278682451649, -1.7171672237143856,
+    -0.08177341603324084, -1.1616620981962578, -0.3559078011934689, 0.9537109261156285,
+    0.21009302322088752, 0.7202412252372656, 0.03386003523771142, 0.9934241957197585])
+
+
+def _strike(engine, duration=3.0):
+    """THROW90_P's commands at every step for ``duration`` s (of its 3.5 s horizon): released at 2.11 s."""
+    t = np.arange(engine.nstep_for(duration)) * engine.timestep
+    return tendon_commands(THROW90_P, t, THROW90_HORIZON_S)[0]
 
 
 def test_the_release_velocity_from_the_video_matches_the_simulator(engine, tmp_path):
-    traj, path = render_rollout(engine, _strike(engine), (-0.08, 0.35), tmp_path / "strike.mp4", CAM, fps=100)
+    """The throw released at 0.30 m/s, filmed at 100 fps: the video measures its velocity within 10 % and
+    3 deg (measured: 4.5 %, 1.9 deg, the release 0.018 s early; the object tracked within 0.3 mm on average)."""
+    traj, path = render_rollout(engine, _strike(engine), THROW90_XZ, tmp_path / "strike.mp4", CAM, fps=100)
     _, t_plus = find_release(traj.contact)
     v_sim = traj.object_vel[0, t_plus[0]]
+    assert np.linalg.norm(v_sim) > 0.24  # the throw90 speed it was solved for
     direction = math.degrees(math.atan2(v_sim[1], v_sim[0]))
-    cond = TaskCondition.throw(-0.08, 0.35, direction + 3.0, 1.0)  # 3 deg off: a success in both
+    cond = TaskCondition.throw(*THROW90_XZ, direction + 3.0, 0.24)  # 3 deg off: a success in both
     ev = evaluate_video(path, cond, CAM, TRACKER, GraspSuccessSpec(), 5.0, 0.015)
     assert ev.velocity_mps is not None
     v = np.asarray(ev.velocity_mps)
@@ -135,14 +159,16 @@ def test_the_release_velocity_from_the_video_matches_the_simulator(engine, tmp_p
     k = frame_indices(len(traj.times), engine.timestep, 100)
     err = np.linalg.norm(ev.object_xz - traj.object_pos[0, k], axis=1)
     assert np.nanmean(err) < 1e-3 and np.isfinite(err).mean() > 0.9
-    slow = TaskCondition.throw(-0.08, 0.35, direction, 3.0)  # faster than it went: the video says fail
+    slow = TaskCondition.throw(*THROW90_XZ, direction, 2 * np.linalg.norm(v_sim))  # faster than it went: fail
     assert not evaluate_video(path, slow, CAM, TRACKER, GraspSuccessSpec(), 5.0, 0.015).success
 
 
-def _strike_file(engine, n=120):
-    """The strike as a 100 Hz command file (times (n,) s, displacement (n, 2) mm of the 320 mm stroke)."""
-    times = np.arange(n) / 100.0
-    return times, np.stack([320.0 * 0.9 * np.clip((times - 0.1) / 0.3, 0, 1), 0 * times], axis=-1)
+def _strike_file():
+    """The throw as the exporter writes it for unlimited motors (factor 1, 0.5 s settle at its first command):
+    times (401,) s, displacement (401, 2) mm of the 320 mm stroke. The twin releases it at 2.61 s."""
+    trial = export_p(THROW90_P, THROW90_HORIZON_S, 320.0, ExportSpec(max_rate_mm_s=1e6))
+    assert trial.factor == 1.0
+    return trial.times_s, trial.displacement_mm
 
 
 def _execute(engine, times, mm, object_xz, tmp_path, post_roll_s, fps):
@@ -157,9 +183,11 @@ def test_a_release_at_the_end_of_the_file_is_filmed_in_the_post_roll(engine, tmp
     """A file that ends 0.02 s after the release (issue 20): filmed only while the file lasts, the object is
     still touching the robot in the last frame (25 fps); with the post-roll (the motors hold the last
     command) the video shows the slide and measures the simulator's release. The file's rollout, and so the
-    simulator's verdict on it, is the same with and without the post-roll."""
-    xz = (-0.08, 0.35)
-    times, mm = _strike_file(engine)
+    simulator's verdict on it, is the same with and without the post-roll. The file is the exported throw90
+    success (released at 0.31 m/s; measured with the post-roll: 2.3 % and 1.0 deg off, 0.024 s late, the
+    object tracked within 0.23 mm median)."""
+    xz = THROW90_XZ
+    times, mm = _strike_file()
     driver = SimTwinDriver(engine, xz, 320.0, 1e6, 100.0)
     _, long = execute_trial(driver, times, mm, VirtualClock(), "t")
     _, t_plus = find_release(long.traj.contact)
@@ -167,7 +195,7 @@ def test_a_release_at_the_end_of_the_file_is_filmed_in_the_post_roll(engine, tmp
     n = int(math.ceil((t_rel + 0.02) * 100))  # the rollout is causal: a shorter file releases at the same step
     v_sim = long.traj.object_vel[0, t_plus[0]]
     direction = math.degrees(math.atan2(v_sim[1], v_sim[0]))
-    cond = TaskCondition.throw(*xz, direction, 1.0)
+    cond = TaskCondition.throw(*xz, direction, 0.24)
     judged = {}
     for post in (0.0, 1.0):
         twin = _execute(engine, times[:n], mm[:n], xz, tmp_path, post, 25.0)

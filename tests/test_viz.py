@@ -32,7 +32,7 @@ from spirob_olr.viz import (  # noqa: E402
 from spirob_olr.viz.common import FAILURE_COLOR, SUCCESS_COLOR  # noqa: E402
 from spirob_olr.viz.snapshots import snapshot_indices  # noqa: E402
 
-HORIZON_S = 0.4  # long enough for the curl below to hit the object and release it (~0.07 s)
+HORIZON_S = 0.4  # long enough for the curl below to hit the object and release it (~0.2 s on the spool servos)
 
 
 @pytest.fixture(autouse=True)
@@ -66,7 +66,12 @@ def reach():
 
 
 def right_curl_p():
-    """Constant (u_L, u_R) = (0, 1) from t = 0: the body whips right and knocks an object at x > 0 away."""
+    """Constant (u_L, u_R) = (0, 1) from t = 0: the body whips right and knocks an object at x > 0 away.
+
+    On the spool servos (issue 35) the right spool starts at the slack point (the start is capped there), so
+    the cable is taut at once but reels in at most 80 mm/s: the tip sweeps right at about 0.6 m/s and flicks
+    away an object beside the distal end (z 0.34-0.37 m) at about 0.2 s. An object lower down is pushed along
+    and kept (no release within 1 s, measured for x 0.06-0.18, z 0.10-0.31), so the throws sit by the tip."""
     p = neutral_p()
     p[PARAM_LAYOUT["s0"]] = 0.5
     p[PARAM_LAYOUT["a"]] = 1.0
@@ -81,8 +86,11 @@ def grasp_records(success):
 
 
 def throw_records(direction_deg=135.0):
-    """Two releasing throws (right curl, object right of the body) and one that never touches (neutral p)."""
-    spec = [((0.05, 0.30), right_curl_p(), True), ((0.04, 0.35), right_curl_p(), False),
+    """Two releasing throws (right curl, object right of the distal end) and one that never touches (neutral p).
+
+    Measured (horizon 0.3-0.6 s alike): (0.08, 0.37) is released at 0.198 s at 0.43 m/s, (0.12, 0.34) at
+    0.196 s at 0.62 m/s; neutral p never touches (0.10, 0.20)."""
+    spec = [((0.08, 0.37), right_curl_p(), True), ((0.12, 0.34), right_curl_p(), False),
             ((0.10, 0.20), neutral_p(), False)]
     return [{"condition": TaskCondition.throw(x, z, direction_deg, 0.2).to_dict(), "p": p.tolist(),
              "success": ok, "evals_to_success": 2 if ok else None, "budget": 10}

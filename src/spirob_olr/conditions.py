@@ -253,19 +253,22 @@ def overlaps_rest_pose(units: UnitGeometry, x, z, radius_m: float, clearance_m: 
 
 
 PROBE_GRID = 17  # (u_L, u_R) targets: a PROBE_GRID x PROBE_GRID lattice on [0, 1]^2
-PROBE_RAMP_S = 1.0  # ramp 0 -> target over this time, then hold
-PROBE_HORIZON_S = 2.5  # probe rollout length
-PROBE_SETTLE_S = 2.0  # only poses held from this time on count as reach
-PROBE_OBJECT_XZ = (1.0, 1.0)  # object parked outside the sweep of a 0.46 m robot
+PROBE_RAMP_S = 1.0  # ramp start -> target over this time, then hold
+PROBE_HORIZON_S = 3.5  # probe rollout length: the task horizon (a servo needs 2 s from taut to full pull)
+PROBE_SETTLE_S = 3.0  # only poses held from this time on count as reach
+PROBE_OBJECT_XZ = (1.0, 1.0)  # object parked outside the sweep of a half-metre robot
 
 
-def probe_commands(nstep: int, dt: float) -> np.ndarray:
-    """(n_probe, nstep, 2) the fixed probe commands of :meth:`ReachMap.build` (dt in s)."""
+def probe_commands(nstep: int, dt: float, start: float) -> np.ndarray:
+    """(n_probe, nstep, 2) the fixed probe commands of :meth:`ReachMap.build` (dt in s): each cable ramps from
+    min(target, ``start``) (the command at which the straight body's cables are taut, ``sim.slack_fraction``,
+    where a task's motors may start) to its target."""
     t = dt * np.arange(nstep)
     g = np.linspace(0.0, 1.0, PROBE_GRID)
     targets = np.stack(np.meshgrid(g, g, indexing="ij"), axis=-1).reshape(-1, 2)
+    begin = np.minimum(targets, start)
     shape = np.clip(t / PROBE_RAMP_S, 0.0, 1.0)
-    return shape[None, :, None] * targets[:, None, :]
+    return begin[:, None, :] + shape[None, :, None] * (targets - begin)[:, None, :]
 
 
 @dataclass(frozen=True, eq=False)
@@ -281,9 +284,10 @@ class ReachMap:
     the coverage the grasp success test asks for). Construction
     (:meth:`build`): a fixed, deterministic probe set (:func:`probe_commands`)
     is rolled out with the object parked at PROBE_OBJECT_XZ and any obstacle
-    parked far away: ramps from 0 over 1 s to each (u_L, u_R) of a 17 x 17
-    lattice on [0, 1]^2, then held (289 rollouts of 2.5 s). Every position of
-    those body samples in the settled part (t >= 2 s) of every
+    parked far away: ramps over 1 s to each (u_L, u_R) of a 17 x 17 lattice on
+    [0, 1]^2 from where the straight body's cables are taut (or from the target
+    below that), then held (289 rollouts of 3.5 s, the task horizon). Every
+    position of those body samples in the settled part (t >= 3 s) of every
     non-diverged rollout marks its raster cell as
     visited. A cell is reachable when its centre lies within ``tolerance_m``
     of a visited cell centre (Euclidean distance transform).
@@ -311,7 +315,7 @@ class ReachMap:
         kz0, kz1 = math.floor((z0 - tolerance_m) / cell_m), math.ceil((z1 + tolerance_m) / cell_m)
         origin = np.array([-kx * cell_m, kz0 * cell_m])
         visited = np.zeros((2 * kx + 1, kz1 - kz0 + 1), dtype=bool)
-        commands = probe_commands(engine.nstep_for(PROBE_HORIZON_S), engine.timestep)
+        commands = probe_commands(engine.nstep_for(PROBE_HORIZON_S), engine.timestep, engine.scene.sim.slack_fraction)
         settled = engine.nstep_for(PROBE_SETTLE_S)
         parked = ObstacleSpec(x_m=OBSTACLE_PARKED_X_M, z_m=0.0)
         length = engine.scene.design.units().total_length  # the free body
