@@ -6,7 +6,7 @@ with the one verdict (re-check at timestep / divisor), on 8 perturbed models.
 Each model draws, uniformly and independently (seeded):
 
 * robot mass (``robot.density_kg_m3``) and object mass, x [0.8, 1.2] each;
-* joint stiffness (``robot.stiffness_base_nm_per_rad``), x [0.8, 1.2];
+* joint stiffness (every knot of ``robot.stiffness_profile_nm_per_rad``), x [0.8, 1.2];
 * object friction, against the robot and the table, x [0.7, 1.3] each;
 * object start, shifted by [-5, 5] mm in x and in z.
 
@@ -53,7 +53,7 @@ def perturbation(rng: np.random.Generator) -> dict:
 def perturbed_cfg(cfg: dict, k: dict) -> dict:
     robot, obj = dict(cfg["robot"]), dict(cfg["object"])
     robot["density_kg_m3"] *= k["robot_mass"]
-    robot["stiffness_base_nm_per_rad"] *= k["stiffness"]
+    robot["stiffness_profile_nm_per_rad"] = [v * k["stiffness"] for v in robot["stiffness_profile_nm_per_rad"]]
     obj["mass_kg"] *= k["object_mass"]
     obj["contact_friction"] *= k["contact_friction"]
     obj["table_friction"] *= k["table_friction"]

@@ -1,7 +1,9 @@
 # Two-cable SpiRob from the public design tool's defaults (a ~ 4.95 mm,
 # b ~ 0.17): 0.46 m long, 84 mm base, 10 mm tip, 30 deg units -> 24 units,
 # with the joints, servos and cable guides of the measured SpiRob
-# (../shared/REFERENCE.md section 4; conf/robot/measured_spirob.yaml is that robot).
+# (../shared/REFERENCE.md section 4; conf/robot/measured_spirob.yaml is that robot). It can wrap the paper's
+# 15 mm cylinder, but its 10 mm tip hinge with the measured stiffness rings at 3600 rad/s: it diverges at every
+# timestep above about 0.3 ms (docs/decisions.md, "the default robot is the measured SpiRob").
 defaults:
   - /schema/robot@_here_  # the keys and types (spirob_olr.schema)
   - _self_
