@@ -42,10 +42,11 @@ from spirob_olr.hardware.spec import (
 )
 from spirob_olr.hardware.trials import place_obstacle, select_trials
 from spirob_olr.hardware.verify import reverify
-from spirob_olr.pipeline.physics import PROBE_OBJECT
+from spirob_olr.pipeline.physics import PROBE_OBJECT, ramp_commands
 from spirob_olr.problem import Problem
 from spirob_olr.robot import SceneSpec
 from spirob_olr.robot.design import DesignError
+from spirob_olr.success import GraspSuccessSpec, grasp_success
 
 STROKE = 320.0
 SPEC = ExportSpec()  # 100 Hz, 80 mm/s, 20 fine samples per period, 0.5 s settle
@@ -169,18 +170,37 @@ def test_bad_hardware_settings_are_named(bad, match):
 
 # ---------------------------------------------------------------- re-verification (physics)
 
-def _problem(engine, condition):
-    return Problem(engine=engine, condition=condition, bounds=DEFAULT_BOUNDS, horizon_s=T,
+def _problem(engine, condition, **kwargs):
+    return Problem(engine=engine, condition=condition, bounds=DEFAULT_BOUNDS, **{"horizon_s": T, **kwargs},
                    verify_timestep_divisor=2, motor=None)
 
 
+# The cage test of tests/test_success.py, whose thresholds were measured there on the measured SpiRob (issue 35):
+# the full curl closes into a spiral whose eye (~90 mm) is wider than the 15 mm object, so it cages the object
+# (coverage 181 deg, 0-1 units touching, moved at most 26 mm by the 0.1 N pushes) and no curl passes the default
+# test (240 deg, 3 units, 15 mm). The curl's loop closes at ~3.9 s (the first 2 s reel in 160 mm of slack), so
+# it is judged on a 5 s horizon.
+CAGE = GraspSuccessSpec(min_coverage_deg=150.0, min_units_in_contact=0, max_push_displacement_m=0.05)
+CURL_HORIZON_S = 5.0
+FAR = (0.2, 0.3)  # out of the curl's reach
+
+
 def test_a_slow_curl_still_grasps_after_rescaling(engine):
-    """The probe grasp (0 -> full left pull in 2 s, 160 mm/s) stretched 2x is quasi-static: still a grasp."""
-    trial = export_profile(lambda s: np.column_stack([STROKE * np.clip(s * T / 2.0, 0, 1), 0 * s]), T, STROKE, SPEC)
+    """The probe curl (0 -> full left pull in 2 s of a 5 s horizon: 160 mm/s) stretched 2x to the 80 mm/s limit
+    keeps the simulator's verdict: the caged object (the simulator's cage test on the unscaled curl) is still
+    caged after the 10 s file (measured: 181 deg, the object ends within 0.03 mm of the unscaled curl's end),
+    confirmed at the finer timestep; the object out of reach is held by neither."""
+    curl = ramp_commands(engine, CURL_HORIZON_S, 2.0, 1.0, 0.0)[None]
+    trial = export_profile(lambda s: np.column_stack([STROKE * np.clip(s * CURL_HORIZON_S / 2.0, 0, 1), 0 * s]),
+                           CURL_HORIZON_S, STROKE, SPEC)
     assert trial.factor == pytest.approx(2.0, rel=1e-6)
-    out = reverify(_problem(engine, TaskCondition.grasp(*PROBE_OBJECT)), trial.times_s, trial.displacement_mm,
-                   STROKE)
-    assert out["success"] and out["duration_s"] == pytest.approx(2 * T, abs=0.02)
+    assert trial.duration_s == pytest.approx(2 * CURL_HORIZON_S, abs=0.011)  # the last command, within a period
+    for xz, held in ((PROBE_OBJECT, True), (FAR, False)):
+        assert grasp_success(engine, engine.run(curl, xz), CAGE)[0] == held  # the simulator, unscaled
+        problem = _problem(engine, TaskCondition.grasp(*xz), horizon_s=CURL_HORIZON_S, grasp_spec=CAGE)
+        out = reverify(problem, trial.times_s, trial.displacement_mm, STROKE)
+        assert out["success"] == held, xz
+        assert out["duration_s"] == pytest.approx(trial.times_s.size / SPEC.rate_hz)  # the whole file, replayed
 
 
 # A verified throw90 success on the measured SpiRob (issue 35), found with `spirob-olr solve setting=throw90

@@ -12,7 +12,7 @@ import imageio.v2 as imageio
 import numpy as np
 import pytest
 
-from spirob_olr.actuation import tendon_commands
+from spirob_olr.actuation import DEFAULT_BOUNDS, tendon_commands
 from spirob_olr.conditions import TaskCondition
 from spirob_olr.hardware.calibration import calibrate_grid
 from spirob_olr.hardware.drivers import SimTwinDriver, VirtualClock
@@ -21,11 +21,13 @@ from spirob_olr.hardware.protocol import compare_to_truth
 from spirob_olr.hardware.runner import execute_trial
 from spirob_olr.hardware.spec import CameraSpec, ExportSpec, HardwareError, TrackerSpec
 from spirob_olr.hardware.tracking import observe_frame
+from spirob_olr.hardware.verify import reverify
 from spirob_olr.hardware.video_eval import estimate_release, evaluate_frames, evaluate_video
 from spirob_olr.objectives import find_release, release_direction_error_deg
 from spirob_olr.pipeline.physics import PROBE_OBJECT, ramp_commands
+from spirob_olr.problem import Problem
 from spirob_olr.robot import SceneSpec
-from spirob_olr.success import GraspSuccessSpec
+from spirob_olr.success import GraspSuccessSpec, grasp_success
 from spirob_olr.viz.video import OffscreenRenderer, frame_indices, render_rollout, render_states, twin_model
 
 CAM = CameraSpec()  # 320 x 320 px, 20 mm grid
@@ -217,28 +219,59 @@ def test_a_release_at_the_end_of_the_file_is_filmed_in_the_post_roll(engine, tmp
     assert truth["tracking_error_mm"]["median"] < 1.0 and truth["velocity_error_mps"] < 0.1
 
 
+# The cage test of tests/test_success.py, whose thresholds were measured there on the measured SpiRob (issue 35):
+# the full curl closes into a spiral whose eye (~90 mm) is wider than the 15 mm object, so it cages the object
+# (coverage 181 deg, 0-1 units touching, moved at most 26 mm by the 0.1 N pushes) and no curl passes the default
+# test (240 deg, 3 units, 15 mm). The curl's loop closes at ~3.9 s (the first 2 s reel in 160 mm of slack), so
+# it is judged on a 5 s horizon. The video judge takes its coverage threshold (and near distance) from the spec;
+# it has no push test, and its contact is the tracker's 4 mm gap.
+CAGE = GraspSuccessSpec(min_coverage_deg=150.0, min_units_in_contact=0, max_push_displacement_m=0.05)
+CURL_HORIZON_S = 5.0
+FAR = (0.2, 0.3)  # out of the curl's reach
+
+
 def test_a_grasp_stays_held_through_the_post_roll(engine, tmp_path):
-    """The grasp judge looks at the video's last grasp_hold_s, now all in the post-roll: the motors hold
-    the last command, so the object is still held and enclosed there."""
-    times = np.arange(250) / 100.0
-    mm = np.column_stack([320.0 * np.clip(times / 2.0, 0, 1), 0 * times])  # the probe curl, as a file
-    twin = _execute(engine, times, mm, PROBE_OBJECT, tmp_path, 1.0, 10.0)
-    ev = evaluate_video(twin.video_path, TaskCondition.grasp(*PROBE_OBJECT), CAM, TRACKER, GraspSuccessSpec(),
-                        5.0, 0.015)
-    assert ev.times_s[-1] > times[-1] + 0.9 and (ev.success, ev.reason) == (True, "ok")
+    """The grasp judge looks at the video's last grasp_hold_s, all in the post-roll, and agrees with the
+    simulator's verdict on the file. The probe curl as a 5 s file (0 -> 320 mm in 2 s) cages the object, and
+    the motors hold the last command through the post-roll: the video still sees it held and enclosed
+    (measured: gap -1.2 mm, i.e. touching in the image, robot pixels over 330 deg around it). The same file
+    whose last command is slack lets go: the simulator's push test, holding that command, moves the object
+    118 mm (> 50 mm), and in the post-roll the cables pay out and the loop opens (measured: the gap grows from
+    30 to 35 mm over the hold window): the video judges no grasp either. Filmed without the post-roll, the
+    hold window would be the file's last 0.3 s, still curled: the video would call it a grasp (measured)."""
+    times = np.arange(int(CURL_HORIZON_S * 100)) / 100.0
+    curl = np.column_stack([320.0 * np.clip(times / 2.0, 0, 1), 0 * times])  # the probe curl, as a file
+    letting_go = curl.copy()
+    letting_go[-1] = 0.0
+    cond = TaskCondition.grasp(*PROBE_OBJECT)
+    problem = Problem(engine=engine, condition=cond, bounds=DEFAULT_BOUNDS, horizon_s=CURL_HORIZON_S,
+                      grasp_spec=CAGE, verify_timestep_divisor=2, motor=None)
+    judged = []
+    for name, mm in (("curl", curl), ("letting_go", letting_go)):
+        (tmp_path / name).mkdir()
+        twin = _execute(engine, times, mm, PROBE_OBJECT, tmp_path / name, 1.0, 10.0)
+        ev = evaluate_video(twin.video_path, cond, CAM, TRACKER, CAGE, 5.0, 0.015)
+        assert ev.times_s[-1] > times[-1] + 0.9
+        judged.append((reverify(problem, times, mm, 320.0, traj=twin.traj)["success"], ev.success, ev.reason))
+    assert judged[0] == (True, True, "ok")
+    assert judged[1][:2] == (False, False) and "no contact" in judged[1][2]
 
 
 def test_a_held_object_is_a_grasp_in_the_video_and_a_far_one_is_not(engine, renderer):
-    cmds = ramp_commands(engine, 3.5, 2.0, 1.0, 0.0)[None]
+    """The full curl filmed at 20 fps: the video's verdict is the simulator's (the cage test on the same
+    rollout). The caged object is a grasp in both (measured: 181 deg and 1 unit touching in the simulator;
+    in the video touching, robot pixels over 336 deg around it); the object out of reach is in neither (the
+    video: no contact)."""
+    cmds = ramp_commands(engine, CURL_HORIZON_S, 2.0, 1.0, 0.0)[None]
     verdicts = []
-    for xz in (PROBE_OBJECT, (0.2, 0.3)):
-        _, states = engine.run_with_states(cmds, xz)
+    for xz in (PROBE_OBJECT, FAR):
+        traj, states = engine.run_with_states(cmds, xz)
         k = frame_indices(states.shape[1], engine.timestep, 20)
         frames = (renderer.render(states[0, i, engine.qpos_slice]) for i in k)
-        ev = evaluate_frames(frames, 20.0, TaskCondition.grasp(*xz), CAM, TRACKER, GraspSuccessSpec(), 5.0, 0.015)
-        verdicts.append((ev.success, ev.reason))
-    assert verdicts[0] == (True, "ok")
-    assert verdicts[1][0] is False and "no contact" in verdicts[1][1]
+        ev = evaluate_frames(frames, 20.0, TaskCondition.grasp(*xz), CAM, TRACKER, CAGE, 5.0, 0.015)
+        verdicts.append((bool(grasp_success(engine, traj, CAGE)[0]), ev.success, ev.reason))
+    assert verdicts[0] == (True, True, "ok")
+    assert verdicts[1][:2] == (False, False) and "no contact" in verdicts[1][2]
 
 
 def test_render_states_checks_its_input(engine, tmp_path):
