@@ -294,8 +294,8 @@ hardware:
 seed: 0
 horizon_s: 3.5
 solve:
-  x_m: -0.04
-  z_m: 0.4
+  x_m: -0.12
+  z_m: 0.2
   out: outputs/solve
 settings:
   grasp:

@@ -26,8 +26,8 @@ defaults:
 seed: 0
 horizon_s: 3.5
 solve:                # `spirob-olr solve` (conf/solve.yaml): object start (aliases object.x, object.z)
-  x_m: -0.04
-  z_m: 0.40
+  x_m: -0.12
+  z_m: 0.20
   out: outputs/solve
 settings:             # the task settings (one DVC foreach entry each; the profile picks which run; solve's `setting=`)
   grasp: {task: grasp}

@@ -39,7 +39,7 @@ def no_engine(monkeypatch):
     (["optimizer.budgetx=3"], ["optimizer.budgetx=3", "no such config key", "optimizer.budget,"]),
     (["sim.timestep_s=fast"], ["sim.timestep_s", "'fast'", "Float"]),
     (["setting=throw90", "settings.throw90.v_min_mps=-1"], ["settings.throw90", "v_min_mps", ">= 0", "-1.0"]),
-    (["--multirun", "seed=0,1", "object.x=-0.04,0.3"], ["object.x (solve.x_m)=0.3", "outside the workspace"]),
+    (["--multirun", "seed=0,1", "object.x=-0.12,0.3"], ["object.x (solve.x_m)=0.3", "outside the workspace"]),
     (["success.verify_timestep_divisor=0"], ["success.verify_timestep_divisor", "positive integer", "got 0"]),
     (["--bogus"], ["--bogus", "key=value"]),
     (["warm_start=models/none"], ["warm_start=models/none", "training_pairs.json", "train_warmstart"]),

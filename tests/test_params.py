@@ -27,7 +27,7 @@ def test_compose_params_check_detects_drift(tmp_path):
 
 def test_params_build_a_valid_scene():
     scene = scene_from_cfg(yaml.safe_load((ROOT / "params.yaml").read_text()))
-    assert scene.design.units().n == 24
+    assert scene.design.units().n == 13  # the measured SpiRob: 14 segments, the first in the mount
 
 
 def test_override_with_a_typo_fails_at_composition():

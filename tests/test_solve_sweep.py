@@ -73,7 +73,7 @@ def test_out_names_the_sweep_directory_of_a_multirun(tmp_path):
 
 def test_a_sweep_with_one_bad_job_fails_before_any_work(tmp_path):
     out = tmp_path / "sweep"
-    run = _solve("--multirun", "--out", str(out), "object.x=-0.04,2.0", "budget=2")
+    run = _solve("--multirun", "--out", str(out), "object.x=-0.12,2.0", "budget=2")
     assert run.returncode == EXIT_BAD_INPUT and run.stderr.count("\n") == 1, run.stderr
     assert "object.x (solve.x_m)=2.0 m: outside the workspace" in run.stderr
     assert not out.exists()
