@@ -102,10 +102,13 @@ def bare_steps(engine: RolloutEngine, commands: np.ndarray, object_xz) -> None:
     model, data = engine.model, mujoco.MjData(engine.model)
     init = engine.initial_state(object_xz)
     spec = mujoco.mjtState.mjSTATE_FULLPHYSICS
+    spools = engine.qpos_slice.start + model.jnt_qposadr[[model.joint(f"spool_{s}").id for s in ("left", "right")]]
+    stroke_m, taut = engine.scene.design.stroke_mm / 1000.0, engine.scene.sim.slack_fraction
     for b in range(commands.shape[0]):
+        init[spools] = np.minimum(commands[b, 0], taut) * stroke_m  # the spools start as the engine starts them
         mujoco.mj_setState(model, data, init, spec)
         for k in range(commands.shape[1]):
-            data.ctrl[:] = commands[b, k]
+            data.ctrl[:2] = commands[b, k]  # the two servo setpoints; the back-EMF actuators take none
             mujoco.mj_step(model, data)
 
 

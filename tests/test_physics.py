@@ -140,7 +140,8 @@ def test_object_slides_with_table_friction():
 
 @pytest.mark.slow
 def test_default_timestep_converges():
-    """Default 2 ms vs 0.5 ms: tip and object agree within 3 mm for a grasp ramp and a smooth free motion."""
+    """Default 2 ms vs 0.5 ms: tip and object agree within 3 mm for a grasp ramp and a smooth free motion (one
+    cable; with both taut the body buckles, and which way is not a convergence question: benchmarks/buckle_side.py)."""
     fine_dt = SimOptions().timestep_s / 4
     coarse = RolloutEngine(SceneSpec(), nthread=2)
     fine = RolloutEngine(SceneSpec(sim=dataclasses.replace(SimOptions(), timestep_s=fine_dt)), nthread=2)
@@ -149,7 +150,7 @@ def test_default_timestep_converges():
         t = np.arange(eng.nstep_for(HORIZON_S)) * eng.timestep
         grasp = np.column_stack([np.clip(t / 2.0, 0, 1), np.zeros_like(t)])
         wave = 0.5 + 0.5 * np.sin(2 * np.pi * 0.3 * t) ** 2
-        free = np.column_stack([wave, np.full_like(t, 0.3)])
+        free = np.column_stack([wave, np.zeros_like(t)])  # antagonist paid out: a taut one co-contracts and buckles
         return grasp, free
 
     for k, obj in enumerate([GRASP_OBJECT, FAR_AWAY]):

@@ -1,6 +1,7 @@
 # The whole pipeline in a few minutes on 2 cores (CI runs it). Tiny: proves
-# the plumbing, not the science. One throw setting. Its two throw experts verify no success, so the
-# nearest-expert start gives its throws the neutral p (no verified throw to reuse).
+# the plumbing, not the science. One throw setting. No grasp expert verifies (the measured SpiRob cages the
+# object, docs/decisions.md); one of the two throw experts does (the second, after 481 rollouts), so the
+# warm-start model has a verified expert to train on.
 defaults:
   - /schema/profile@_here_  # the keys and types (spirob_olr.schema)
   - _self_
@@ -12,14 +13,14 @@ grasp:
   n_test: 4
   train_seed: 1
   test_seed: 2
-  expert_budget: 256           # CMA-ES rollouts per training condition (neutral start); 2 of the 4 succeed
+  expert_budget: 256           # CMA-ES rollouts per training condition (neutral start); none succeeds
   refine_budget: 256           # rollouts per test condition (NN warm start included)
 throw:
   n_train: 2
   n_test: 2
-  train_seed: 3
+  train_seed: 6
   test_seed: 4
-  expert_budget: 160
+  expert_budget: 600
   refine_budget: 160
 expert_stop_on_success: true
 baselines:
