@@ -69,8 +69,8 @@ def main(cfg: dict, opts: dict, overrides: list[str]) -> None:
         "buckle_side", cfg, overrides,
         intro=(f"{opts['runs']} co-contraction runs (both commands {opts['command']:g}: both servos stalled at "
                f"{cfg['robot']['tendon_max_force_n']:g} N) from the straight pose, joint angles perturbed by "
-               f"N(0, {opts['perturbation_rad']:g} rad) (seed {opts['seed']}); the buckle side is the sign of the tip's "
-               "x at the end. Target: the same side at dt and dt / 4 in at least 95 % of the runs."),
+               f"N(0, {opts['perturbation_rad']:g} rad) (seed {opts['seed']}); the buckle side is the sign of the "
+               "tip's x at the end. Target: the same side at dt and dt / 4 in at least 95 % of the runs."),
         rows=rows, report_dir=opts["report_dir"])
 
 

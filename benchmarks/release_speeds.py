@@ -69,7 +69,8 @@ def refined_rows(cfg: dict, records: Path, refiner: str) -> list[dict]:
                      "releases": int(speeds.size), "median_mps": float(np.median(speeds)) if speeds.size else None,
                      "p90_mps": float(np.percentile(speeds, 90)) if speeds.size else None,
                      "max_mps": float(speeds.max()) if speeds.size else None,
-                     "v_min_mps": spec["v_min_mps"], "paper_hardware_mps": PAPER_RELEASE_MPS.get(spec["direction_deg"])})
+                     "v_min_mps": spec["v_min_mps"],
+                     "paper_hardware_mps": PAPER_RELEASE_MPS.get(spec["direction_deg"])})
     return rows
 
 

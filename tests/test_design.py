@@ -141,4 +141,5 @@ def test_joint_damping_has_the_configured_damping_ratio_against_mujocos_inertia(
             j = m.joint(f"joint{i}")
             dof = m.jnt_dofadr[j.id]
             ratio = m.dof_damping[dof] / (2 * np.sqrt(m.jnt_stiffness[j.id] * inertia[dof, dof]))
-            assert ratio == pytest.approx(zeta, rel=1e-2), i  # the design's plate inertia against the meshes' (tip: 0.5 %)
+            # the design's plate inertia against the meshes' (the tip: 0.5 % apart)
+            assert ratio == pytest.approx(zeta, rel=1e-2), i
