@@ -101,12 +101,13 @@ def test_records_handed_in_replace_the_directory_pairs_and_no_pairs_is_a_clear_e
 
 
 def test_the_proposed_start_of_a_solved_training_condition_passes_the_verdict():
-    """Physical: the committed grasp experts; the nearest-expert start of a training condition whose expert
-    is a verified success is that success again, and its mirror image solves the mirrored condition."""
+    """Physical: the committed 90 deg throw experts (no grasp expert verifies on the measured SpiRob); the
+    nearest-expert start of a training condition whose expert is a verified success is that success again, and
+    its mirror image solves the mirrored condition."""
     cfg = load_config([], str(ROOT / "conf"))
-    records = read_expert_records(ROOT / "data" / "conditions", ROOT / "data" / "experts", ["grasp"])
+    records = read_expert_records(ROOT / "data" / "conditions", ROOT / "data" / "experts", ["throw90"])
     solved = [r for r in records if r["success"]]
-    assert solved, "no committed grasp expert is a verified success"
+    assert solved, "no committed throw90 expert is a verified success"
     ws = load_warm_start(records=training_records(records, successes_only=True))
     cond = TaskCondition.from_dict(solved[0]["condition"])
     spec = problem_spec_from_cfg(cfg)
